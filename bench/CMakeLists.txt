@@ -1,0 +1,4 @@
+# Google Benchmark programs; run them from a release build (see docs/performance.md).
+add_executable(bench_registration registration_bench.cpp)
+target_link_libraries(bench_registration PRIVATE cellbench::options cellbench::calib benchmark::benchmark
+                                                 benchmark::benchmark_main)

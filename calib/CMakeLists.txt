@@ -1,0 +1,5 @@
+# calib/: pure calibration library (Eigen only; no I/O, no threads, no clocks).
+cellbench_add_library(calib
+  SOURCES
+    src/point_registration.cpp
+  PUBLIC_DEPS Eigen3::Eigen)

@@ -1,0 +1,29 @@
+# Project-wide compile options, applied through the interface target cellbench::options that every
+# cellbench target links privately.
+add_library(cellbench_options INTERFACE)
+add_library(cellbench::options ALIAS cellbench_options)
+
+target_compile_options(cellbench_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                   -Wno-sign-conversion)
+if(CELLBENCH_WERROR)
+  target_compile_options(cellbench_options INTERFACE -Werror)
+endif()
+
+if(CELLBENCH_SANITIZE)
+  target_compile_options(cellbench_options INTERFACE -fsanitize=address,undefined
+                                                     -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(cellbench_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Adds a static library for one top-level folder with the alias cellbench::<name>.
+# Public headers live in <folder>/include/cellbench/<name>/.
+function(cellbench_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(cellbench_${name} STATIC ${ARG_SOURCES})
+  add_library(cellbench::${name} ALIAS cellbench_${name})
+  target_include_directories(cellbench_${name} PUBLIC
+                             $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_link_libraries(cellbench_${name} PUBLIC ${ARG_PUBLIC_DEPS}
+                        PRIVATE cellbench::options ${ARG_PRIVATE_DEPS})
+  set_target_properties(cellbench_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()

@@ -1,0 +1,1 @@
+# config/: configuration files installed with the daemon (added by the daemon issue).

@@ -1,0 +1,1 @@
+# drivers/kuka: targets are added by the issue that builds this driver.

@@ -1,0 +1,1 @@
+# drivers/modbus: targets are added by the issue that builds this driver.

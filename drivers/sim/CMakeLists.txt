@@ -1,0 +1,1 @@
+# drivers/sim: targets are added by the issue that builds this driver.

@@ -1,0 +1,1 @@
+# drivers/tracker: targets are added by the issue that builds this driver.

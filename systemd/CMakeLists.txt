@@ -1,0 +1,1 @@
+# systemd/: unit, sysusers and tmpfiles files (added by the cell-integration issue).

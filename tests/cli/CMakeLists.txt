@@ -1,0 +1,9 @@
+cellbench_add_test(cli_csv_table_test
+  SOURCES csv_table_test.cpp
+  LIBS cellbench::cli)
+
+cellbench_add_test(cli_calib_base_test
+  SOURCES calib_base_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_calib_base_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>")
+add_dependencies(cli_calib_base_test cellbench)
