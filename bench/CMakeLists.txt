@@ -1,4 +1,6 @@
-# Google Benchmark programs; run them from a release build (see docs/performance.md).
-add_executable(bench_registration registration_bench.cpp)
-target_link_libraries(bench_registration PRIVATE cellbench::options cellbench::calib benchmark::benchmark
-                                                 benchmark::benchmark_main)
+# Google Benchmark programs, one folder per area; run them from a release build (docs/performance.md).
+foreach(dir calib iso9283 drivers daemon)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -10,5 +10,9 @@ function(cellbench_add_test name)
 endfunction()
 
 add_subdirectory(support)
-add_subdirectory(calib)
-add_subdirectory(cli)
+# Test folders mirror the source layout; each issue adds its folder with its own CMakeLists.txt.
+foreach(dir calib iso9283 drivers/kuka drivers/tracker drivers/modbus drivers/sim daemon cli)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,9 +1,8 @@
 # The cellbench command-line client. Command groups live in cellbench::cli so tests can link them.
+# One source file per command group (src/<group>_commands.cpp), registered in src/cli_app.cpp.
+file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 cellbench_add_library(cli
-  SOURCES
-    src/csv_table.cpp
-    src/calib_commands.cpp
-    src/cli_app.cpp
+  SOURCES ${CLI_SOURCES}
   PUBLIC_DEPS cellbench::calib
   PRIVATE_DEPS nlohmann_json::nlohmann_json CLI11::CLI11)
 

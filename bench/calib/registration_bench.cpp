@@ -1,7 +1,7 @@
 // Registration cost: cellbench's one-pass weighted Horn vs Eigen::umeyama(src, dst, false) on the
 // same data in the same run. Run from a release build:
 //   cmake --preset release && cmake --build --preset release --target bench_registration
-//   build/release/bench/bench_registration
+//   build/release/bench/calib/bench_registration
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
