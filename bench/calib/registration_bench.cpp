@@ -25,7 +25,8 @@ Data make_data(Eigen::Index n) {
   T.translation() = Eigen::Vector3d(1200, -400, 2000);
   Data d{Eigen::Matrix3Xd(3, n), Eigen::Matrix3Xd(3, n)};
   for (Eigen::Index i = 0; i < n; ++i) {
-    d.src.col(i) = Eigen::Vector3d(1000, 0, 800) + 400 * Eigen::Vector3d(uni(rng), uni(rng), uni(rng));
+    d.src.col(i) =
+        Eigen::Vector3d(1000, 0, 800) + 400 * Eigen::Vector3d(uni(rng), uni(rng), uni(rng));
     d.dst.col(i) = T * Eigen::Vector3d(d.src.col(i)) +
                    0.01 * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
   }

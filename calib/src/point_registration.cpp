@@ -192,7 +192,8 @@ RigidEstimate estimate_rigid_transform(const Eigen::Ref<const Eigen::Matrix3Xd>&
   if (n < 3) {
     throw_invalid("at least 3 point pairs are needed, got " + std::to_string(n));
   }
-  // Ref<const Matrix3Xd> has an inner stride of 1 and an outer stride of 3 (one column = 3 doubles).
+  // Ref<const Matrix3Xd> has an inner stride of 1 and an outer stride of 3 (one column = 3
+  // doubles).
   if (p_robot_mm.outerStride() != 3 || p_tracker_mm.outerStride() != 3) {
     const Eigen::Matrix3Xd x = p_robot_mm;
     const Eigen::Matrix3Xd y = p_tracker_mm;
@@ -205,7 +206,8 @@ RigidEstimate estimate_rigid_transform(const Eigen::Ref<const Eigen::Matrix3Xd>&
       weights.size() == 0
           ? accumulate<false>(p_robot_mm.data(), p_tracker_mm.data(), nullptr, n, x0, y0)
           : accumulate<true>(p_robot_mm.data(), p_tracker_mm.data(), weights.data(), n, x0, y0);
-  if (!s.finite() || !(s.min_w > 0.0) || !std::isfinite(x0[0] + x0[1] + x0[2] + y0[0] + y0[1] + y0[2])) {
+  if (!s.finite() || !(s.min_w > 0.0) ||
+      !std::isfinite(x0[0] + x0[1] + x0[2] + y0[0] + y0[1] + y0[2])) {
     report_bad_input(p_robot_mm, p_tracker_mm, weights);
   }
 

@@ -2,4 +2,6 @@
 
 #include "cellbench/cli/cli_app.hpp"
 
-int main(int argc, char** argv) { return cellbench::cli::run_cli(argc, argv, std::cout, std::cerr); }
+int main(int argc, char** argv) {
+  return cellbench::cli::run_cli(argc, argv, std::cout, std::cerr);
+}

@@ -64,18 +64,19 @@ Cell make_cell(std::uint64_t seed, Eigen::Index n, double noise_mm,
   std::normal_distribution<double> gauss(0.0, 1.0);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
   Cell cell;
-  const Eigen::Quaterniond q = Eigen::Quaterniond(gauss(rng), gauss(rng), gauss(rng), gauss(rng))
-                                   .normalized();
+  const Eigen::Quaterniond q =
+      Eigen::Quaterniond(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized();
   cell.T_tracker_robot = Eigen::Isometry3d::Identity();
   cell.T_tracker_robot.linear() = q.toRotationMatrix();
   cell.T_tracker_robot.translation() = Eigen::Vector3d(uni(rng), uni(rng), uni(rng)) * 3000.0;
   cell.p_robot_mm.resize(3, n);
   cell.p_tracker_mm.resize(3, n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = centre_mm + half_side_mm * Eigen::Vector3d(uni(rng), uni(rng), uni(rng));
+    const Eigen::Vector3d p =
+        centre_mm + half_side_mm * Eigen::Vector3d(uni(rng), uni(rng), uni(rng));
     cell.p_robot_mm.col(i) = p;
-    cell.p_tracker_mm.col(i) = cell.T_tracker_robot * p +
-                               noise_mm * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
+    cell.p_tracker_mm.col(i) =
+        cell.T_tracker_robot * p + noise_mm * Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng));
   }
   return cell;
 }
@@ -104,7 +105,8 @@ TEST_P(SyntheticCells, RecoversTransformAndAgreesWithUmeyama) {
       EXPECT_LT(res.rms_mm, 1e-9);
     } else {
       // RMS residual of a 6-dof fit to isotropic noise: sqrt(3 (n-2)/n) sigma in expectation.
-      const double expected = noise_mm * std::sqrt(3.0 * static_cast<double>(n - 2) / static_cast<double>(n));
+      const double expected =
+          noise_mm * std::sqrt(3.0 * static_cast<double>(n - 2) / static_cast<double>(n));
       EXPECT_NEAR(res.rms_mm, expected, expected * (n >= 100 ? 0.2 : 0.9));
     }
     EXPECT_EQ(res.residuals_mm.size(), static_cast<std::size_t>(n));
@@ -248,8 +250,7 @@ TEST(PointRegistration, AcceptsStridedInput) {
   const Cell cell = make_cell(3, 40, 0.0);
   Eigen::Matrix<double, 6, Eigen::Dynamic> stacked(6, 40);
   stacked << cell.p_robot_mm, cell.p_tracker_mm;
-  const RegistrationResult res =
-      register_points(stacked.topRows<3>(), stacked.bottomRows<3>());
+  const RegistrationResult res = register_points(stacked.topRows<3>(), stacked.bottomRows<3>());
   EXPECT_LT(rotation_error(res.T_tracker_robot, cell.T_tracker_robot), 1e-9);
 }
 

@@ -95,8 +95,8 @@ TEST_F(CalibBaseCli, DegenerateDataIsExit65) {
   const auto r = run_process({CELLBENCH_CLI, "calib", "base", "--pairs", path});
   EXPECT_EQ(r.exit_code, 65);
   EXPECT_NE(r.err.find("collinear"), std::string::npos) << r.err;
-  const auto few = write("few.csv",
-                         "robot_x,robot_y,robot_z,tracker_x,tracker_y,tracker_z\n0,0,0,1,1,1\n");
+  const auto few =
+      write("few.csv", "robot_x,robot_y,robot_z,tracker_x,tracker_y,tracker_z\n0,0,0,1,1,1\n");
   const auto r2 = run_process({CELLBENCH_CLI, "calib", "base", "--pairs", few});
   EXPECT_EQ(r2.exit_code, 65);
   EXPECT_NE(r2.err.find("at least 3 point pairs"), std::string::npos) << r2.err;

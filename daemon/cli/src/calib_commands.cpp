@@ -45,7 +45,8 @@ PairTable read_pairs(const std::string& path) {
       const double w = csv.number(r, *weight_col);
       if (!(w > 0.0)) {
         throw CsvError(path + ":" + std::to_string(csv.line_of(r)) +
-                       ": column 'weight': weights must be positive, got " + csv.text(r, *weight_col));
+                       ": column 'weight': weights must be positive, got " +
+                       csv.text(r, *weight_col));
       }
       t.weights(i) = w;
     }
@@ -105,8 +106,8 @@ void print_base_text(std::ostream& out, const calib::RegistrationResult& res,
     s << "  pair " << std::setw(3) << i + 1 << " (line " << pairs.lines[i]
       << "): " << std::setprecision(4) << res.residuals_mm[i] << " mm\n";
   }
-  s << std::setprecision(6) << "eigen gap " << res.eigen_gap << ", scale ratio "
-    << res.scale_ratio << "\n";
+  s << std::setprecision(6) << "eigen gap " << res.eigen_gap << ", scale ratio " << res.scale_ratio
+    << "\n";
   out << s.str();
 }
 
@@ -133,7 +134,8 @@ int run_calib_base(CommandContext& ctx, const std::string& pairs_path, bool json
 }  // namespace
 
 void add_calib_commands(CLI::App& app, CommandContext& ctx) {
-  CLI::App* calib = app.add_subcommand("calib", "Calibrate the robot base and the tool against the tracker");
+  CLI::App* calib =
+      app.add_subcommand("calib", "Calibrate the robot base and the tool against the tracker");
   calib->require_subcommand(1);
 
   CLI::App* base = calib->add_subcommand(

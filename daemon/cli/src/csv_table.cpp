@@ -28,8 +28,8 @@ std::vector<std::string> split_fields(std::string_view line) {
   std::size_t start = 0;
   while (true) {
     const auto comma = line.find(',', start);
-    fields.push_back(trim(line.substr(start, comma == std::string_view::npos ? line.npos
-                                                                             : comma - start)));
+    fields.push_back(
+        trim(line.substr(start, comma == std::string_view::npos ? line.npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -61,8 +61,8 @@ CsvTable CsvTable::parse(std::istream& in, std::string source_name) {
         f = lower(f);
       }
       for (std::size_t i = 0; i < fields.size(); ++i) {
-        if (std::find(fields.begin(), fields.begin() + static_cast<std::ptrdiff_t>(i),
-                      fields[i]) != fields.begin() + static_cast<std::ptrdiff_t>(i)) {
+        if (std::find(fields.begin(), fields.begin() + static_cast<std::ptrdiff_t>(i), fields[i]) !=
+            fields.begin() + static_cast<std::ptrdiff_t>(i)) {
           throw CsvError(table.source_ + ":" + std::to_string(line_no) + ": column '" + fields[i] +
                          "' appears twice in the header");
         }
