@@ -8,99 +8,11 @@
 
 #include "cellbench/calib/calib_error.hpp"
 #include "cellbench/calib/horn_solver.hpp"
+#include "horn_eigen.hpp"
+#include "registration_kernel.hpp"
 
 namespace cellbench::calib {
 namespace {
-
-// Raw weighted sums about a reference point, in plain doubles so the inner loop stays simple for
-// the compiler (this is the hot loop the benchmark measures against Eigen::umeyama).
-struct RawSums {
-  double w = 0.0;
-  std::array<double, 3> sx{};
-  std::array<double, 3> sy{};
-  std::array<double, 9> pxy{};  // row-major: pxy[3a+b] = sum w x_a y_b
-  std::array<double, 6> pxx{};  // xx, xy, xz, yy, yz, zz
-  double qy = 0.0;
-  double min_w = 1.0;
-
-  void add(const RawSums& o) {
-    w += o.w;
-    for (int k = 0; k < 3; ++k) {
-      sx[k] += o.sx[k];
-      sy[k] += o.sy[k];
-    }
-    for (int k = 0; k < 9; ++k) pxy[k] += o.pxy[k];
-    for (int k = 0; k < 6; ++k) pxx[k] += o.pxx[k];
-    qy += o.qy;
-    min_w = std::min(min_w, o.min_w);
-  }
-
-  [[nodiscard]] bool finite() const {
-    bool ok = std::isfinite(w) && std::isfinite(qy);
-    for (double v : sx) ok = ok && std::isfinite(v);
-    for (double v : sy) ok = ok && std::isfinite(v);
-    for (double v : pxy) ok = ok && std::isfinite(v);
-    for (double v : pxx) ok = ok && std::isfinite(v);
-    return ok;
-  }
-};
-
-// Blocked summation: each block of kBlock pairs is summed on its own and then added to the total,
-// which keeps the rounding error growth near sqrt(N / kBlock) * kBlock instead of N for 10^6 pairs.
-constexpr Eigen::Index kBlock = 256;
-
-template <bool kWeighted>
-RawSums accumulate(const double* x, const double* y, const double* w, Eigen::Index n,
-                   const std::array<double, 3>& x0, const std::array<double, 3>& y0) {
-  RawSums total;
-  total.min_w = kWeighted ? w[0] : 1.0;
-  for (Eigen::Index begin = 0; begin < n; begin += kBlock) {
-    const Eigen::Index end = std::min(n, begin + kBlock);
-    RawSums b;
-    b.min_w = total.min_w;
-    for (Eigen::Index i = begin; i < end; ++i) {
-      const double ax = x[3 * i] - x0[0];
-      const double ay = x[3 * i + 1] - x0[1];
-      const double az = x[3 * i + 2] - x0[2];
-      const double bx = y[3 * i] - y0[0];
-      const double by = y[3 * i + 1] - y0[1];
-      const double bz = y[3 * i + 2] - y0[2];
-      double wi = 1.0;
-      if constexpr (kWeighted) {
-        wi = w[i];
-        b.min_w = std::min(b.min_w, wi);
-      }
-      const double wax = wi * ax;
-      const double way = wi * ay;
-      const double waz = wi * az;
-      b.w += wi;
-      b.sx[0] += wax;
-      b.sx[1] += way;
-      b.sx[2] += waz;
-      b.sy[0] += wi * bx;
-      b.sy[1] += wi * by;
-      b.sy[2] += wi * bz;
-      b.pxy[0] += wax * bx;
-      b.pxy[1] += wax * by;
-      b.pxy[2] += wax * bz;
-      b.pxy[3] += way * bx;
-      b.pxy[4] += way * by;
-      b.pxy[5] += way * bz;
-      b.pxy[6] += waz * bx;
-      b.pxy[7] += waz * by;
-      b.pxy[8] += waz * bz;
-      b.pxx[0] += wax * ax;
-      b.pxx[1] += wax * ay;
-      b.pxx[2] += wax * az;
-      b.pxx[3] += way * ay;
-      b.pxx[4] += way * az;
-      b.pxx[5] += waz * az;
-      b.qy += wi * (bx * bx + by * by + bz * bz);
-    }
-    total.add(b);
-  }
-  return total;
-}
 
 [[noreturn]] void throw_invalid(const std::string& what) {
   throw CalibError(CalibErrorKind::kInvalidInput, what);
@@ -152,9 +64,8 @@ RigidEstimate solve_horn(const CentredMoments& m, const RegistrationOptions& opt
        S(2,0) - S(0,2),           S(0,1) + S(1,0),          -S(0,0) + S(1,1) - S(2,2), S(1,2) + S(2,1),
        S(0,1) - S(1,0),           S(2,0) + S(0,2),           S(1,2) + S(2,1),          -S(0,0) - S(1,1) + S(2,2);
   // clang-format on
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(N);
-  const Eigen::Vector4d lambda = eig.eigenvalues();  // ascending
-  Eigen::Vector4d v = eig.eigenvectors().col(3);
+  const detail::LargestEigenpair eig = detail::largest_eigenpair(N);
+  Eigen::Vector4d v = eig.vector;
   if (v(0) < 0.0) v = -v;
   const Eigen::Quaterniond q = Eigen::Quaterniond(v(0), v(1), v(2), v(3)).normalized();
   const Eigen::Matrix3d R = q.toRotationMatrix();
@@ -166,9 +77,10 @@ RigidEstimate solve_horn(const CentredMoments& m, const RegistrationOptions& opt
   out.T_tracker_robot.linear() = R;
   out.T_tracker_robot.translation() = m.mean_target - R * m.mean_source;
   const double source_sq = m.source_scatter.trace();
-  out.sse_mm2 = std::max(0.0, source_sq + m.target_sq - 2.0 * lambda(3));
+  out.sse_mm2 = std::max(0.0, source_sq + m.target_sq - 2.0 * eig.lambda1);
   out.rms_mm = std::sqrt(out.sse_mm2 / m.weight_sum);
-  out.eigen_gap = std::abs(lambda(3)) > 0.0 ? (lambda(3) - lambda(2)) / std::abs(lambda(3)) : 0.0;
+  out.eigen_gap =
+      std::abs(eig.lambda1) > 0.0 ? (eig.lambda1 - eig.lambda2) / std::abs(eig.lambda1) : 0.0;
   out.scale_ratio = std::sqrt(m.target_sq / source_sq);
   out.source_spread_mm2 = ev_src;
   out.centroid_robot_mm = m.mean_source;
@@ -202,10 +114,9 @@ RigidEstimate estimate_rigid_transform(const Eigen::Ref<const Eigen::Matrix3Xd>&
 
   const std::array<double, 3> x0{p_robot_mm(0, 0), p_robot_mm(1, 0), p_robot_mm(2, 0)};
   const std::array<double, 3> y0{p_tracker_mm(0, 0), p_tracker_mm(1, 0), p_tracker_mm(2, 0)};
-  const RawSums s =
-      weights.size() == 0
-          ? accumulate<false>(p_robot_mm.data(), p_tracker_mm.data(), nullptr, n, x0, y0)
-          : accumulate<true>(p_robot_mm.data(), p_tracker_mm.data(), weights.data(), n, x0, y0);
+  const detail::RawSums s =
+      detail::accumulate(p_robot_mm.data(), p_tracker_mm.data(),
+                         weights.size() == 0 ? nullptr : weights.data(), n, x0, y0);
   if (!s.finite() || !(s.min_w > 0.0) ||
       !std::isfinite(x0[0] + x0[1] + x0[2] + y0[0] + y0[1] + y0[2])) {
     report_bad_input(p_robot_mm, p_tracker_mm, weights);
