@@ -1,5 +1,6 @@
 #include "cellbench/iso9283/program_builder.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 #include <utility>

@@ -1,5 +1,6 @@
 #include "cellbench/iso9283/test_cube.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <string>
 
