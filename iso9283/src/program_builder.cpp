@@ -8,6 +8,12 @@
 #include "cellbench/iso9283/iso9283_error.hpp"
 #include "cellbench/iso9283/settling_characteristics.hpp"
 
+// GCC 12 at -O3 reports a false -Wrestrict inside std::string for short literal assignments and
+// "literal" + std::string (GCC bug 105651); the code is plain std::string use.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
+
 namespace cellbench::iso9283 {
 namespace {
 
