@@ -328,4 +328,32 @@ TEST_F(Iso9283Cli, PathWithWeave) {
   EXPECT_NEAR(j.at("weaving").at("WF_pct").get<double>(), 10.0, 0.1);
 }
 
+TEST_F(Iso9283Cli, PathReorientationWithOrientationColumns) {
+  // Command A goes from 0 to 90 deg along x = 0..100 (slerp about Z is linear in A). Cycle 1 is
+  // 0.1 deg ahead, cycle 2 0.3 deg ahead everywhere: c deviations 0.1, 0.3 -> AT_c = 0.2,
+  // RT_c = 3 * SD(0.1, 0.3) = 3 * 0.1414214 = 0.4242641; a and b stay 0.
+  const auto cmd =
+      write("reorient.json",
+            R"({"type": "linear", "from": [0,0,0], "to": [100,0,0], "velocity_mm_s": 100,
+                             "orientation_abc_deg": [0,0,0], "orientation_end_abc_deg": [90,0,0]})");
+  std::ostringstream s;
+  s.precision(12);
+  s << "cycle,t,x,y,z,a,b,c\n";
+  for (int c = 1; c <= 2; ++c) {
+    for (int k = 0; k <= 500; ++k) {
+      const double x = 0.2 * k;
+      s << c << "," << x / 100 << "," << x << ",0,0," << 0.9 * x + (c == 1 ? 0.1 : 0.3) << ",0,0\n";
+    }
+  }
+  const auto samples = write("reorient.csv", s.str());
+  const auto r = run_process(
+      {CELLBENCH_CLI, "iso9283", "path", "--command", cmd, "--samples", samples, "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_NEAR(j.at("AT_c").get<double>(), 0.2, 1e-6);
+  EXPECT_NEAR(j.at("RT_c").get<double>(), 0.4242640687, 1e-6);
+  EXPECT_NEAR(j.at("AT_a").get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(j.at("AT_p").get<double>(), 0.0, 1e-9);
+}
+
 }  // namespace
