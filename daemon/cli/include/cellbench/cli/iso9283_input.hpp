@@ -2,10 +2,10 @@
 
 #include <Eigen/Core>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "cellbench/cli/input_error.hpp"
 #include "cellbench/iso9283/command_path.hpp"
 #include "cellbench/iso9283/corner_characteristics.hpp"
 #include "cellbench/iso9283/path_characteristics.hpp"
@@ -14,13 +14,6 @@
 #include "cellbench/iso9283/weaving_characteristics.hpp"
 
 namespace cellbench::cli {
-
-/// A malformed ISO 9283 input file; the message names the file and the line (CSV) or the key
-/// (JSON). CSV syntax errors come as CsvError from CsvTable.
-class InputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// A command path file (docs/formats.md): the path, its analysis settings and an optional weave.
 struct PathCommandFile {
@@ -35,7 +28,8 @@ struct PathCommandFile {
 };
 
 /// Pose data CSV: pose,cycle,cmd_x,cmd_y,cmd_z,x,y,z [,cmd_a,cmd_b,cmd_c,a,b,c] [,direction], any
-/// column order (mm, KUKA A,B,C deg). Throws CsvError / InputError with the line number.
+/// column order (mm, KUKA A,B,C deg). Throws CsvError (syntax) or InputError (content), both with
+/// the line number.
 [[nodiscard]] std::vector<iso9283::PoseMeasurement> read_pose_csv(const std::string& path);
 
 /// Path samples CSV: cycle,t,x,y,z [,a,b,c]; one Trajectory per cycle in order of first
