@@ -54,9 +54,20 @@ std::vector<PlaneCrossing> associate_crossings(const Trajectory& tr,
     return true;
   };
 
+  // A recording that starts late (first sample already partway along the path) would leave the
+  // walk behind planes it can never cross again. Start at the first plane whose command point is
+  // within the capture radius of the first sample and not yet passed; if there is none, at plane 0.
+  // The lowest index wins, so on a closed path (start near the first and the last plane) the walk
+  // starts at the first plane. O(planes), once per cycle.
   std::size_t i = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    if ((P(0) - eq[j].c).squaredNorm() <= cap2 && dist(j, 0) <= 0.0) {
+      i = j;
+      break;
+    }
+  }
   std::size_t k = 0;
-  double d0 = dist(0, 0);
+  double d0 = dist(i, 0);
   while (i < m && k + 1 < N) {
     const double d1 = dist(i, k + 1);
     if (try_cross(i, k, d0, d1)) {

@@ -116,5 +116,38 @@ TEST(PlaneCrossing, OrientationIsSlerpedAtTheCrossing) {
   EXPECT_NEAR(c[0].q_wxyz(3), std::sin(M_PI / 8), 1e-12);
 }
 
+TEST(PlaneCrossing, ARecordingThatStartsLateMissesOnlyThePlanesBehindIt) {
+  // Planes every 1 mm from x = 0.5 to 99.5 (more than the lookahead within the capture radius);
+  // the recording starts at x = 40.2. Planes 0.5 .. 39.5 are missing, 40.5 .. 99.5 are found.
+  std::vector<NormalPlane> planes;
+  for (int i = 0; i < 100; ++i) planes.push_back(plane_x(i + 0.5));
+  std::vector<double> t;
+  std::vector<Eigen::Vector3d> p;
+  for (int k = 0; k <= 598; ++k) {
+    t.push_back(0.001 * k);
+    p.emplace_back(40.2 + 0.1 * k, 0.2, 0);
+  }
+  const auto c = associate_crossings(samples(t, p), planes);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(c[static_cast<std::size_t>(i)].found, i >= 40) << i;
+  EXPECT_NEAR(c[40].p_mm.x(), 40.5, 1e-9);
+}
+
+TEST(PlaneCrossing, ClosedPathStartsAtTheFirstPlane) {
+  // Full circle r = 5 mm with 100 planes and no margin: the start point is equally close to the
+  // first and the last plane (both within the 10 mm capture radius); the walk must start at the
+  // first.
+  const CommandPath circle = CommandPath::circle({0, 0, 0}, {0, 0, 1}, {5, 0, 0});
+  const auto planes = circle.normal_planes(100, 0.0);
+  Trajectory tr;
+  tr.p_mm.resize(3, 3601);
+  for (int k = 0; k <= 3600; ++k) {
+    const double th = k * M_PI / 1800;
+    tr.p_mm.col(k) = Eigen::Vector3d(5 * std::cos(th), 5 * std::sin(th), 0);
+    tr.t_s.push_back(k * 0.001);
+  }
+  const auto c = associate_crossings(tr, planes);
+  for (std::size_t i = 0; i < planes.size(); ++i) EXPECT_TRUE(c[i].found) << i;
+}
+
 }  // namespace
 }  // namespace cellbench::iso9283

@@ -36,8 +36,8 @@ struct PlaneCrossing {
 /// of travel (signed distance from <= 0 to > 0), interpolated linearly between the two samples
 /// either side: not the nearest sample, not time alignment. One forward pass over planes and
 /// samples together: O(samples + planes) (times the lookahead only where the MP passes a plane
-/// outside the capture radius). Planes not crossed (a cycle that stops short, a gap) come back
-/// with found = false. The trajectory must be valid (see validate()).
+/// outside the capture radius). Planes not crossed (a cycle that stops short or starts late, a
+/// gap) come back with found = false. The trajectory must be valid (see validate()).
 [[nodiscard]] std::vector<PlaneCrossing> associate_crossings(
     const Trajectory& trajectory, const std::vector<NormalPlane>& planes,
     const AssociationOptions& options = {});
