@@ -166,7 +166,9 @@ struct JsonReader {
     }
     return out;
   }
-  Eigen::Vector3d vec(const json& obj, const char* key) const { return vec(get(obj, key), std::string(key)); }
+  Eigen::Vector3d vec(const json& obj, const char* key) const {
+    return vec(get(obj, key), std::string(key));
+  }
   std::vector<Eigen::Vector3d> points(const json& obj, const std::string& key) const {
     const json& v = get(obj, key);
     if (!v.is_array()) fail(key, "must be an array of [x, y, z] points");
