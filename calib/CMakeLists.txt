@@ -2,4 +2,15 @@
 cellbench_add_library(calib
   SOURCES
     src/point_registration.cpp
+    src/kuka_abc.cpp
+    src/pose_checks.cpp
+    src/pose_interpolation.cpp
+    src/tool_calibration.cpp
+    src/joint_calibration.cpp
+    src/pivot_calibration.cpp
+    src/robust_registration.cpp
+    src/registration_uncertainty.cpp
+    src/online_registration.cpp
+    src/drift_monitor.cpp
+    src/time_alignment.cpp
   PUBLIC_DEPS Eigen3::Eigen)
