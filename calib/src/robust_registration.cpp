@@ -5,6 +5,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "cellbench/calib/calib_error.hpp"
 
@@ -135,37 +136,51 @@ RobustRegistrationResult register_points_robust(
     if (change < 1e-6) break;
   }
 
-  // Hard rejection and a final unweighted fit on the inliers.
+  // Hard rejection and a final unweighted fit on the inliers. The cut uses the inliers' RMS
+  // scale sqrt(SSE / (3n - 6)), which is more efficient than the median (relative std ~1/sqrt(6n)
+  // against ~1.4/sqrt(6n)); the inlier set is re-evaluated until it no longer changes, so a pair
+  // cut by an early, too small scale comes back.
   std::vector<Eigen::Index> inliers;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (r[static_cast<std::size_t>(i)] / sigma <= options.reject_sigmas && w(i) > 0.0) {
       inliers.push_back(i);
     }
   }
-  if (inliers.size() < 3) {
-    throw CalibError(CalibErrorKind::kDegenerate, "robust fit kept only " +
-                                                      std::to_string(inliers.size()) +
-                                                      " inlier pairs; at least 3 are needed");
+  RegistrationResult fit;
+  for (int pass = 0; pass < 20; ++pass) {
+    if (inliers.size() < 3) {
+      throw CalibError(CalibErrorKind::kDegenerate, "robust fit kept only " +
+                                                        std::to_string(inliers.size()) +
+                                                        " inlier pairs; at least 3 are needed");
+    }
+    Eigen::Matrix3Xd xs(3, static_cast<Eigen::Index>(inliers.size()));
+    Eigen::Matrix3Xd ys(3, xs.cols());
+    for (std::size_t k = 0; k < inliers.size(); ++k) {
+      xs.col(static_cast<Eigen::Index>(k)) = p_robot_mm.col(inliers[k]);
+      ys.col(static_cast<Eigen::Index>(k)) = p_tracker_mm.col(inliers[k]);
+    }
+    fit = register_points(xs, ys, Eigen::VectorXd(), options.registration);
+    const double dof = 3.0 * static_cast<double>(inliers.size()) - 6.0;
+    sigma = std::max(options.min_sigma_mm, dof > 0.0 ? std::sqrt(fit.sse_mm2 / dof) : 0.0);
+    r = residuals_mm(fit.T_tracker_robot, p_robot_mm, p_tracker_mm);
+    std::vector<Eigen::Index> next;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (r[static_cast<std::size_t>(i)] / sigma <= options.reject_sigmas) next.push_back(i);
+    }
+    if (next == inliers) break;
+    inliers = std::move(next);
   }
-  Eigen::Matrix3Xd xs(3, static_cast<Eigen::Index>(inliers.size()));
-  Eigen::Matrix3Xd ys(3, xs.cols());
-  for (std::size_t k = 0; k < inliers.size(); ++k) {
-    xs.col(static_cast<Eigen::Index>(k)) = p_robot_mm.col(inliers[k]);
-    ys.col(static_cast<Eigen::Index>(k)) = p_tracker_mm.col(inliers[k]);
-  }
-  const RegistrationResult fit = register_points(xs, ys, Eigen::VectorXd(), options.registration);
   static_cast<RigidEstimate&>(out) = fit;
   out.max_mm = fit.max_mm;
-  out.residuals_mm = residuals_mm(out.T_tracker_robot, p_robot_mm, p_tracker_mm);
-  std::vector<double> in_r(fit.residuals_mm);
-  out.sigma_mm = std::max(options.min_sigma_mm, median(in_r) / kChi3Median);
+  out.residuals_mm = r;
+  out.sigma_mm = sigma;
 
   out.weights.assign(static_cast<std::size_t>(n), 0.0);
   std::size_t next = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     if (next < inliers.size() && inliers[next] == i) {
-      out.weights[ui] = w(i);
+      out.weights[ui] = std::max(1e-12, weight_of(out.residuals_mm[ui] / out.sigma_mm, options));
       ++next;
       continue;
     }
@@ -176,9 +191,8 @@ RobustRegistrationResult register_points_robust(
     std::ostringstream why;
     why.precision(3);
     why << "residual " << rej.residual_mm << " mm = " << rej.sigmas << " sigma (sigma "
-        << out.sigma_mm << " mm) exceeds the " << options.reject_sigmas << " sigma cut"
-        << (w(i) == 0.0 ? "; Tukey weight 0" : "")
-        << " (a gross outlier: mis-associated sample or reflection?)";
+        << out.sigma_mm << " mm) exceeds the " << options.reject_sigmas << " sigma cut";
+    if (rej.sigmas > 10.0) why << " (gross outlier: mis-associated sample or reflection?)";
     rej.reason = why.str();
     out.rejected.push_back(rej);
   }

@@ -7,3 +7,9 @@ cellbench_add_test(cli_calib_base_test
   LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_calib_base_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>")
 add_dependencies(cli_calib_base_test cellbench)
+
+cellbench_add_test(cli_calib_tool_joint_test
+  SOURCES calib_tool_joint_cli_test.cpp
+  LIBS cellbench::calib nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_calib_tool_joint_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>")
+add_dependencies(cli_calib_tool_joint_test cellbench)

@@ -48,10 +48,10 @@ struct RejectedPair {
 };
 
 struct RobustRegistrationResult : RegistrationResult {
-  /// Final IRLS weight of every pair (0 = rejected).
+  /// M-estimator weight of every pair at the final fit and scale (0 = rejected).
   std::vector<double> weights;
   std::vector<RejectedPair> rejected;
-  /// Robust per-axis noise scale (mm) from the inliers' median residual.
+  /// Per-axis noise scale (mm) of the inliers, sqrt(SSE / (3n - 6)).
   double sigma_mm = 0.0;
   int iterations = 0;
   /// Median residual of the best minimal-sample hypothesis (mm); 0 without a RANSAC start.
