@@ -30,6 +30,17 @@ double weight_of(double u, const RobustRegistrationOptions& o) {
   return a * a;
 }
 
+// The order statistic LMedS minimises: the h-th smallest residual with h = max(n/2 + 1, 4), so it
+// always includes a pair outside the 3-pair sample (for small n the plain median could be one of
+// the sample's own zero residuals).
+std::size_t lmeds_rank(std::size_t n) { return std::min(n, std::max<std::size_t>(n / 2 + 1, 4)); }
+
+double order_statistic(std::vector<double> v, std::size_t h) {
+  const auto kth = v.begin() + static_cast<std::ptrdiff_t>(h - 1);
+  std::nth_element(v.begin(), kth, v.end());
+  return *kth;
+}
+
 // Least median of squares over random minimal samples; returns the best transform.
 Eigen::Isometry3d lmeds_start(const Eigen::Ref<const Eigen::Matrix3Xd>& x,
                               const Eigen::Ref<const Eigen::Matrix3Xd>& y,
@@ -70,7 +81,7 @@ Eigen::Isometry3d lmeds_start(const Eigen::Ref<const Eigen::Matrix3Xd>& x,
     for (Eigen::Index i = 0; i < n; ++i) {
       r[static_cast<std::size_t>(i)] = (y.col(i) - T * Eigen::Vector3d(x.col(i))).norm();
     }
-    const double m = median(r);
+    const double m = order_statistic(r, lmeds_rank(r.size()));
     if (m < best_median) {
       best_median = m;
       best = T;
@@ -98,6 +109,25 @@ RobustRegistrationResult register_points_robust(
   Eigen::Isometry3d T = out.T_tracker_robot;
   if (options.ransac_start && n > 3) {
     T = lmeds_start(p_robot_mm, p_tracker_mm, options, out.ransac_median_mm);
+    // Refit on the h best pairs of the winning hypothesis (one least-trimmed-squares step), so the
+    // start scale below is not taken from the minimal sample's zero residuals.
+    const std::vector<double> r0 = residuals_mm(T, p_robot_mm, p_tracker_mm);
+    const double cut = order_statistic(r0, lmeds_rank(r0.size()));
+    std::vector<Eigen::Index> best;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (r0[static_cast<std::size_t>(i)] <= cut) best.push_back(i);
+    }
+    Eigen::Matrix3Xd xs(3, static_cast<Eigen::Index>(best.size()));
+    Eigen::Matrix3Xd ys(3, xs.cols());
+    for (std::size_t k = 0; k < best.size(); ++k) {
+      xs.col(static_cast<Eigen::Index>(k)) = p_robot_mm.col(best[k]);
+      ys.col(static_cast<Eigen::Index>(k)) = p_tracker_mm.col(best[k]);
+    }
+    try {
+      T = estimate_rigid_transform(xs, ys, Eigen::VectorXd(), options.registration).T_tracker_robot;
+    } catch (const CalibError&) {
+      // The h best pairs are collinear: keep the minimal-sample hypothesis.
+    }
   }
 
   Eigen::VectorXd w = Eigen::VectorXd::Ones(n);

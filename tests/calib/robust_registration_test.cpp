@@ -132,6 +132,27 @@ TEST(RobustRegistration, WorksWithoutTheRansacStartForFewOutliers) {
   }
 }
 
+TEST(RobustRegistration, SmallSetsKeepTheirInliers) {
+  // The seed paper's Table 2 (5 pairs, ~4 um residuals, no outlier): nothing is rejected and the
+  // result is the plain fit.
+  Eigen::Matrix3Xd x(3, 5), y(3, 5);
+  x << 728.47, 792.35, 1091.65, 1023.62, 841.23, 677.68, 695.69, 444.13, 216.96, -77.27, 1051.71,
+      1114.41, 1079.60, 1345.48, 1055.14;
+  y << -51.708, -114.406, -79.601, -345.479, -55.135, 1232.941, 1229.729, 896.118, 702.322, 481.266,
+      -917.408, -851.120, -647.228, -783.898, -1050.294;
+  const RobustRegistrationResult r = register_points_robust(x, y);
+  EXPECT_TRUE(r.rejected.empty()) << r.rejected.front().reason;
+  EXPECT_LT(corner_error_mm(r.T_tracker_robot, register_points(x, y).T_tracker_robot), 1e-9);
+
+  // 8 pairs, one displaced by 10 mm: exactly that one is rejected.
+  OutlierCell c = make_cell(31, 8, 0.05, 0.0);
+  c.y(1, 5) += 10.0;
+  const RobustRegistrationResult r8 = register_points_robust(c.x, c.y);
+  ASSERT_EQ(r8.rejected.size(), 1U);
+  EXPECT_EQ(r8.rejected[0].index, 5U);
+  EXPECT_LT(corner_error_mm(r8.T_tracker_robot, c.T), 0.3);
+}
+
 TEST(RobustRegistration, DegenerateInputStillThrows) {
   Eigen::Matrix3Xd x(3, 4);
   x << 0, 1, 2, 3, 0, 0, 0, 0, 0, 0, 0, 0;

@@ -283,4 +283,21 @@ TEST_F(CalibToolJointCli, RobustBaseListsTheRejectedRows) {
             2);
 }
 
+TEST_F(CalibToolJointCli, RobustOnSeedTable2RejectsNothing) {
+  const std::string table2 = std::string(CELLBENCH_TEST_DATA_DIR) + "/seed_table2_pairs.csv";
+  const auto r =
+      run_process({CELLBENCH_CLI, "calib", "base", "--pairs", table2, "--robust", "--json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.at("robust").at("rejected").empty());
+  EXPECT_EQ(j.at("n"), 5);
+  EXPECT_NEAR(j.at("t")[0].get<double>(), 1000.02, 0.01);
+  const auto w = write("w.csv",
+                       "robot_x,robot_y,robot_z,tracker_x,tracker_y,tracker_z,weight\n"
+                       "0,0,0,0,0,0,1\n1,0,0,1,0,0,1\n0,1,0,0,1,0,1\n");
+  const auto rw = run_process({CELLBENCH_CLI, "calib", "base", "--pairs", w, "--robust"});
+  EXPECT_EQ(rw.exit_code, 65);
+  EXPECT_NE(rw.err.find("remove the weight column"), std::string::npos) << rw.err;
+}
+
 }  // namespace

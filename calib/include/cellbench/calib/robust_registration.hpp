@@ -54,7 +54,8 @@ struct RobustRegistrationResult : RegistrationResult {
   /// Per-axis noise scale (mm) of the inliers, sqrt(SSE / (3n - 6)).
   double sigma_mm = 0.0;
   int iterations = 0;
-  /// Median residual of the best minimal-sample hypothesis (mm); 0 without a RANSAC start.
+  /// LMedS score (h-th smallest residual, h = max(n/2 + 1, 4)) of the best minimal-sample
+  /// hypothesis (mm); 0 without a RANSAC start.
   double ransac_median_mm = 0.0;
 };
 
