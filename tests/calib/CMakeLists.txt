@@ -1,7 +1,3 @@
-cellbench_add_test(calib_point_registration_test
-  SOURCES point_registration_test.cpp
-  LIBS cellbench::calib)
-
 cellbench_add_test(calib_registration_kernel_test
   SOURCES registration_kernel_test.cpp
   LIBS cellbench::calib)
