@@ -1,2 +1,26 @@
 # daemon/: wiring, control API, orchestration, storage, systemd integration, and the cellbench CLI.
+find_package(Threads REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(SQLite3 REQUIRED)
+
+# config/sim.json is compiled into the daemon as its default configuration.
+set(CELLBENCH_SIM_JSON_FILE ${PROJECT_SOURCE_DIR}/config/sim.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CELLBENCH_SIM_JSON_FILE})
+file(READ ${CELLBENCH_SIM_JSON_FILE} CELLBENCH_SIM_JSON)
+configure_file(src/embedded_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp @ONLY)
+
+file(GLOB DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+cellbench_add_library(daemon
+  SOURCES ${DAEMON_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp
+  PUBLIC_DEPS Threads::Threads
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog SQLite::SQLite3)
+# Asio is used header-only; one io_context thread, no Boost.System library needed.
+target_compile_definitions(cellbench_daemon PRIVATE BOOST_ASIO_NO_DEPRECATED)
+
+add_executable(cellbenchd cellbenchd_main.cpp)
+target_link_libraries(cellbenchd PRIVATE cellbench::options cellbench::daemon CLI11::CLI11
+                                         spdlog::spdlog)
+install(TARGETS cellbenchd RUNTIME DESTINATION bin)
+
 add_subdirectory(cli)

@@ -1,0 +1,135 @@
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace cellbench::daemon {
+
+/// Typed configuration of cellbenchd, filled by load_config_file()/parse_config() after every key
+/// has been validated (docs/config.md is the schema). Every field has its documented default.
+
+/// Optional control listener on loopback TCP; every connection must authenticate with the token.
+struct TcpControlConfig {
+  std::string bind = "127.0.0.1";  ///< must be a loopback address
+  int port = 0;                    ///< 0 = ephemeral (reported by `status`)
+  std::string token;               ///< shared secret, at least 16 characters
+};
+
+struct LogConfig {
+  std::string level = "info";  ///< trace, debug, info, warn, error, critical, off
+};
+
+struct DaemonConfig {
+  std::string state_dir;                ///< absolute after loading
+  std::string socket_path;              ///< absolute after loading (relative ones: to state_dir)
+  bool socket_relative = false;         ///< the file gave the socket relative to state_dir
+  std::optional<TcpControlConfig> tcp;  ///< absent: no TCP listener
+  LogConfig log;
+  int max_clients = 64;                  ///< connections beyond this are refused
+  int subscriber_queue_messages = 1024;  ///< per-client outgoing queue bound
+  int sample_batch_interval_ms = 200;    ///< storage commit period (at most 200)
+  int sample_queue_capacity = 65536;     ///< storage queue bound (samples)
+};
+
+/// RSI correction element the daemon sends in `<Sen>` (e.g. `<RKorr X=".." .../>`).
+struct RsiCorrectionConfig {
+  std::string tag = "RKorr";       ///< element name, must match the RECEIVE TAGs of the KRC config
+  std::string type = "cartesian";  ///< cartesian (X Y Z A B C) or joint (A1..A6)
+};
+
+struct RsiConfig {
+  std::string bind = "0.0.0.0";    ///< address the daemon binds (the KRC is the UDP client)
+  int port = 49152;                ///< 0 = ephemeral, only with a simulated KRC
+  std::string sentype = "ImFree";  ///< `<Sen Type="...">`, must equal the KRC's SENTYPE
+  RsiCorrectionConfig correction;
+  int cycle_ms = 4;  ///< 4 (#IPO_FAST) or 12 (#IPO)
+};
+
+struct EkiConfig {
+  std::string host = "127.0.0.1";
+  int port = 54600;  ///< 0 = the simulated KRC's ephemeral port
+  int timeout_ms = 2000;
+};
+
+struct RobotConfig {
+  RsiConfig rsi;
+  EkiConfig eki;
+};
+
+struct TrackerToolConfig {
+  std::string name;         ///< unique; referenced by tool.tracker_tool
+  std::string port_handle;  ///< two hex digits, e.g. "0A"
+  std::string srom;         ///< optional SROM file for passive tools ("" = none)
+};
+
+struct TrackerConfig {
+  std::string link = "tcp";      ///< tcp or serial
+  std::string host;              ///< tcp
+  int port = 8765;               ///< tcp; 0 = the simulated tracker's ephemeral port
+  std::string device;            ///< serial, e.g. /dev/ttyUSB0
+  int baud = 115200;             ///< serial
+  std::string protocol = "ndi";  ///< ndi (Combined API) or line (one text line per frame)
+  std::vector<TrackerToolConfig> tools;
+  double frame_rate_hz = 60.0;
+};
+
+/// Modbus/TCP cell PLC (used by the cell-integration issue; validated now).
+struct PlcConfig {
+  std::string host;
+  int port = 502;
+  int unit_id = 1;
+  int poll_ms = 50;
+};
+
+/// ISO 9283 test cube (axis-parallel in the robot base frame).
+struct CubeConfig {
+  std::array<double, 3> centre_robot_mm{};
+  double side_mm = 0.0;
+  std::string plane = "C1-C2-C7-C8";
+  double fraction = 0.10;  ///< P2..P5 sit this fraction of the diagonal in from the corners
+};
+
+struct ToolConfig {
+  std::string name = "tool";
+  std::array<double, 3> p_flange_tool_mm{};  ///< nominal TCP in the flange frame
+  std::string tracker_tool;                  ///< name of the tracker tool on the end effector
+  double mass_kg = 0.0;
+};
+
+struct TestPlanEntry {
+  std::string test;  ///< pose, multidirectional, distance, stabilisation, path, corner, velocity,
+                     ///< posing_time, drift
+  int cycles = 30;
+  double velocity_percent = 100.0;
+  double load_percent = 100.0;
+};
+
+struct SimDeviceConfig {
+  bool enabled = false;
+  unsigned seed = 1;
+};
+
+/// Simulated devices the daemon starts itself (the sim issue provides them).
+struct SimConfig {
+  SimDeviceConfig krc;
+  SimDeviceConfig tracker;
+  SimDeviceConfig plc;
+  double time_scale = 1.0;  ///< > 1 runs the simulated world faster than real time
+};
+
+struct Config {
+  DaemonConfig daemon;
+  RobotConfig robot;
+  TrackerConfig tracker;
+  std::optional<PlcConfig> plc;
+  CubeConfig cube;
+  ToolConfig tool;
+  std::vector<TestPlanEntry> test_plan;
+  SimConfig sim;
+  std::string source;          ///< file name or "<embedded sim.json>"
+  std::string effective_json;  ///< the validated document with overrides applied (for snapshots)
+};
+
+}  // namespace cellbench::daemon

@@ -1,0 +1,335 @@
+#include "cellbench/daemon/storage.hpp"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern char** environ;  // NOLINT: POSIX
+
+namespace {
+
+namespace fs = std::filesystem;
+using cellbench::daemon::CommitInfo;
+using cellbench::daemon::RobotSample;
+using cellbench::daemon::Storage;
+using cellbench::daemon::StorageError;
+using cellbench::daemon::StorageOptions;
+using cellbench::daemon::TrackerSample;
+using namespace std::chrono_literals;
+
+class StorageTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("cellbench_storage_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  StorageOptions options() {
+    StorageOptions o;
+    o.db_path = dir_ / "cellbench.db";
+    return o;
+  }
+  fs::path dir_;
+};
+
+/// Collects commit notifications; wait() blocks until a predicate holds (5 s deadline).
+struct CommitLog {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<CommitInfo> commits;
+  void add(const CommitInfo& c) {
+    {
+      std::lock_guard lock(m);
+      commits.push_back(c);
+    }
+    cv.notify_all();
+  }
+  bool wait_for_samples(std::uint64_t n) {
+    std::unique_lock lock(m);
+    return cv.wait_for(lock, 5s,
+                       [&] { return !commits.empty() && commits.back().committed_samples >= n; });
+  }
+};
+
+RobotSample robot(std::int64_t run, std::uint32_t i) {
+  RobotSample s;
+  s.run_id = run;
+  s.ipoc = i;
+  s.t_host_us = 1000 * static_cast<std::int64_t>(i);
+  s.pose_robot = {540.0 + i, 0.5, 895.0, -180.0, 0.0, -180.0};
+  s.joints_deg = {0.0, -90.0, 90.0, 0.0, 0.0, static_cast<double>(i)};
+  return s;
+}
+
+std::string sql_text(const fs::path& db, const std::string& query) {
+  sqlite3* h = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(h, query.c_str(), -1, &st, nullptr), SQLITE_OK) << sqlite3_errmsg(h);
+  std::string out;
+  if (sqlite3_step(st) == SQLITE_ROW) {
+    const auto* t = sqlite3_column_text(st, 0);
+    if (t != nullptr) out = reinterpret_cast<const char*>(t);
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(h);
+  return out;
+}
+
+TEST_F(StorageTest, TimerCommitsWithoutFlush) {
+  CommitLog log;
+  auto o = options();
+  o.batch_interval = 50ms;
+  o.on_commit = [&](const CommitInfo& c) { log.add(c); };
+  Storage s(o);
+  const auto run = s.create_run("test.pose", "{\"cycles\":3}", std::nullopt, "moving");
+  for (std::uint32_t i = 0; i < 10; ++i) ASSERT_TRUE(s.enqueue(robot(run, i)));
+  ASSERT_TRUE(log.wait_for_samples(10));
+  EXPECT_EQ(s.count_robot_samples(run), 10);
+  const auto back = s.robot_samples(run);
+  ASSERT_EQ(back.size(), 10U);
+  EXPECT_EQ(back[3].ipoc, 3U);
+  EXPECT_DOUBLE_EQ(back[3].pose_robot[0], 543.0);
+  EXPECT_DOUBLE_EQ(back[7].joints_deg[5], 7.0);
+  EXPECT_EQ(s.stats().committed_samples, 10U);
+}
+
+TEST_F(StorageTest, FullBatchCommitsBeforeTheTimer) {
+  CommitLog log;
+  auto o = options();
+  o.batch_interval = 60s;  // only the size trigger can commit within the 5 s wait
+  o.max_batch = 100;
+  o.on_commit = [&](const CommitInfo& c) { log.add(c); };
+  Storage s(o);
+  for (std::uint32_t i = 0; i < 250; ++i) ASSERT_TRUE(s.enqueue(robot(1, i)));
+  ASSERT_TRUE(log.wait_for_samples(200));
+  s.flush();
+  EXPECT_EQ(s.count_robot_samples(1), 250);
+  EXPECT_GE(s.stats().committed_batches, 2U);
+}
+
+TEST_F(StorageTest, OverflowIsRefusedAndCounted) {
+  auto o = options();
+  o.batch_interval = 60s;
+  o.queue_capacity = 10;
+  Storage s(o);
+  int refused = 0;
+  for (std::uint32_t i = 0; i < 15; ++i) {
+    TrackerSample t;
+    t.run_id = 1;
+    t.frame = i;
+    if (!s.enqueue(t)) ++refused;
+  }
+  EXPECT_EQ(refused, 5);
+  EXPECT_EQ(s.stats().overflow, 5U);
+  EXPECT_EQ(s.stats().queued, 10U);
+  s.flush();
+  EXPECT_EQ(s.count_tracker_samples(1), 10);
+  EXPECT_EQ(s.stats().queued, 0U);
+}
+
+TEST_F(StorageTest, WalModeAndSchemaVersion) {
+  { Storage s(options()); }
+  EXPECT_EQ(sql_text(dir_ / "cellbench.db", "PRAGMA journal_mode"), "wal");
+  EXPECT_EQ(sql_text(dir_ / "cellbench.db", "PRAGMA user_version"),
+            std::to_string(Storage::schema_version()));
+}
+
+TEST_F(StorageTest, MigratesAVersion1Database) {
+  const fs::path db = dir_ / "cellbench.db";
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+    const std::string v1 = std::string(Storage::migration_sql(1)) +
+                           "INSERT INTO runs(kind, state, created_at_us, updated_at_us) "
+                           "VALUES('test.pose', 'done', 1, 2);"
+                           "INSERT INTO robot_samples(run_id, t_host_us, ipoc) VALUES(1, 5, 7);"
+                           "PRAGMA user_version = 1;";
+    ASSERT_EQ(sqlite3_exec(h, v1.c_str(), nullptr, nullptr, nullptr), SQLITE_OK)
+        << sqlite3_errmsg(h);
+    sqlite3_close(h);
+  }
+  Storage s(options());
+  EXPECT_EQ(sql_text(db, "PRAGMA user_version"), std::to_string(Storage::schema_version()));
+  const auto run = s.get_run(1);
+  ASSERT_TRUE(run);
+  EXPECT_EQ(run->state, "done");
+  EXPECT_EQ(s.count_robot_samples(1), 1);
+  EXPECT_TRUE(s.run_transitions(1).empty());  // the v2 table exists and is empty
+  EXPECT_TRUE(s.interrupted_runs().empty());
+}
+
+TEST_F(StorageTest, RefusesANewerSchema) {
+  const fs::path db = dir_ / "cellbench.db";
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(h, "PRAGMA user_version = 99", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(h);
+  try {
+    Storage s(options());
+    FAIL();
+  } catch (const StorageError& e) {
+    EXPECT_NE(std::string(e.what()).find("schema version 99 is newer"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST_F(StorageTest, RunsCalibrationsResultsRoundTrip) {
+  Storage s(options());
+  const auto cfg = s.save_config_snapshot("sim.json", "{\"a\":1}");
+  const auto run = s.create_run("calibrate.base", "{\"kind\":\"base\"}", cfg, "connecting");
+  s.record_transition(run, "connecting", "calibrating", "begin_calibration", "", false);
+  const auto cal = s.save_calibration(run, "base", "{\"rms_mm\":0.01}");
+  s.set_run_calibration(run, cal);
+  s.save_result(run, "rms_mm", "0.01");
+  s.save_result(run, "rms_mm", "0.02");  // replaced, not duplicated
+  s.record_transition(run, "calibrating", "done", "program_complete", "ok", true);
+  cellbench::daemon::AttainedPose p;
+  p.run_id = run;
+  p.test = "pose";
+  p.pose_index = 1;
+  ASSERT_TRUE(s.enqueue(p));
+  s.flush();
+
+  const auto r = s.get_run(run);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->state, "done");
+  EXPECT_EQ(r->kind, "calibrate.base");
+  EXPECT_EQ(r->config_id, cfg);
+  EXPECT_EQ(r->calibration_id, cal);
+  EXPECT_TRUE(r->ended_at_us);
+  EXPECT_EQ(r->note, "ok");
+  const auto tr = s.run_transitions(run);
+  ASSERT_EQ(tr.size(), 3U);
+  EXPECT_EQ(tr[0].event, "create");
+  EXPECT_EQ(tr[2].to, "done");
+  EXPECT_EQ(s.get_calibration(cal)->result_json, "{\"rms_mm\":0.01}");
+  EXPECT_EQ(s.get_config_snapshot(cfg)->source, "sim.json");
+  const auto res = s.results(run);
+  ASSERT_EQ(res.size(), 1U);
+  EXPECT_EQ(res[0].value_json, "0.02");
+  EXPECT_EQ(s.count_attained_poses(run), 1);
+  EXPECT_FALSE(s.get_run(run + 100));
+  EXPECT_THROW(s.record_transition(run + 100, "a", "b", "c", "", false), StorageError);
+
+  const auto second = s.create_run("test.pose", "{}", cfg, "connecting");
+  const auto list = s.list_runs(10, 0);
+  ASSERT_EQ(list.size(), 2U);
+  EXPECT_EQ(list[0].id, second);  // newest first
+  EXPECT_EQ(s.list_runs(1, 1).at(0).id, run);
+}
+
+TEST_F(StorageTest, ActiveRunsAreMarkedInterruptedOnOpen) {
+  std::int64_t active = 0;
+  std::int64_t finished = 0;
+  {
+    Storage s(options());
+    active = s.create_run("test.pose", "{}", std::nullopt, "measuring");
+    finished = s.create_run("test.pose", "{}", std::nullopt, "connecting");
+    s.record_transition(finished, "connecting", "aborted", "abort", "", true);
+  }
+  Storage s(options());
+  EXPECT_EQ(s.interrupted_runs(), std::vector<std::int64_t>{active});
+  EXPECT_EQ(s.get_run(active)->state, "interrupted");
+  EXPECT_EQ(s.get_run(finished)->state, "aborted");
+  EXPECT_EQ(s.run_transitions(active).back().from, "measuring");
+  EXPECT_EQ(s.run_transitions(active).back().to, "interrupted");
+}
+
+/// Spawns the helper with its stdout on a pipe, reads lines until `batches` commits were reported,
+/// then SIGKILLs it. Returns the committed total it last reported and the run id.
+struct KillResult {
+  std::int64_t run = 0;
+  std::uint64_t committed = 0;
+  int status = 0;
+};
+
+KillResult run_and_kill(const fs::path& db, std::uint64_t batches) {
+  int fds[2];
+  EXPECT_EQ(pipe2(fds, O_CLOEXEC), 0);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
+  std::string helper = STORAGE_KILL_HELPER;
+  std::string path = db.string();
+  char* argv[] = {helper.data(), path.data(), nullptr};
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv, environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  close(fds[1]);
+
+  KillResult r;
+  std::string buf;
+  const auto deadline = std::chrono::steady_clock::now() + 30s;
+  bool done = false;
+  while (!done && std::chrono::steady_clock::now() < deadline) {
+    pollfd p{fds[0], POLLIN, 0};
+    if (poll(&p, 1, 1000) <= 0) continue;
+    char chunk[4096];
+    const ssize_t n = read(fds[0], chunk, sizeof chunk);
+    if (n <= 0) break;
+    buf.append(chunk, static_cast<std::size_t>(n));
+    std::size_t nl = 0;
+    while ((nl = buf.find('\n')) != std::string::npos) {
+      std::istringstream line(buf.substr(0, nl));
+      buf.erase(0, nl + 1);
+      std::string word;
+      line >> word;
+      if (word == "run") {
+        line >> r.run;
+      } else if (word == "committed") {
+        std::uint64_t batch = 0;
+        line >> batch >> r.committed;
+        if (batch >= batches) {
+          kill(pid, SIGKILL);
+          done = true;
+          break;
+        }
+      }
+    }
+  }
+  if (!done) kill(pid, SIGKILL);
+  waitpid(pid, &r.status, 0);
+  close(fds[0]);
+  EXPECT_TRUE(done) << "the helper did not report " << batches << " batches in time";
+  return r;
+}
+
+TEST_F(StorageTest, KillNineLosesNoCommittedSample) {
+  const fs::path db = dir_ / "cellbench.db";
+  const KillResult k = run_and_kill(db, 8);
+  ASSERT_TRUE(WIFSIGNALED(k.status));
+  EXPECT_EQ(WTERMSIG(k.status), SIGKILL);
+  ASSERT_GT(k.run, 0);
+  ASSERT_GT(k.committed, 0U);
+
+  Storage s(options());
+  EXPECT_EQ(s.interrupted_runs(), std::vector<std::int64_t>{k.run});
+  EXPECT_EQ(s.get_run(k.run)->state, "interrupted");
+  const auto samples = s.robot_samples(k.run);
+  // Every sample reported committed is there; later batches may have landed before the kill.
+  ASSERT_GE(samples.size(), k.committed);
+  // Batches commit in order, so what is stored is exactly the prefix 0..n-1.
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    ASSERT_EQ(samples[i].ipoc, i) << "gap at sample " << i;
+    ASSERT_DOUBLE_EQ(samples[i].pose_robot[0], static_cast<double>(i));
+  }
+}
+
+}  // namespace
