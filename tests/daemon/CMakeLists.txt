@@ -19,3 +19,10 @@ cellbench_add_test(daemon_storage_test
 target_compile_definitions(daemon_storage_test PRIVATE
                            STORAGE_KILL_HELPER="$<TARGET_FILE:storage_kill_helper>")
 add_dependencies(daemon_storage_test storage_kill_helper)
+
+find_package(spdlog REQUIRED)
+cellbench_add_test(daemon_control_api_test
+  SOURCES control_api_test.cpp
+  LIBS cellbench::daemon nlohmann_json::nlohmann_json spdlog::spdlog)
+target_compile_definitions(daemon_control_api_test PRIVATE
+                           CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
