@@ -3,7 +3,7 @@
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 cellbench_add_library(cli
   SOURCES ${CLI_SOURCES}
-  PUBLIC_DEPS cellbench::calib
+  PUBLIC_DEPS cellbench::calib cellbench::daemon
   PRIVATE_DEPS nlohmann_json::nlohmann_json CLI11::CLI11)
 
 add_executable(cellbench main.cpp)

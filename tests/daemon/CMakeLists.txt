@@ -26,3 +26,16 @@ cellbench_add_test(daemon_control_api_test
   LIBS cellbench::daemon nlohmann_json::nlohmann_json spdlog::spdlog)
 target_compile_definitions(daemon_control_api_test PRIVATE
                            CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+cellbench_add_test(daemon_cellbenchd_process_test
+  SOURCES cellbenchd_process_test.cpp
+  LIBS cellbench::daemon nlohmann_json::nlohmann_json)
+target_compile_definitions(daemon_cellbenchd_process_test PRIVATE
+                           CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+                           CELLBENCHD="$<TARGET_FILE:cellbenchd>"
+                           CELLBENCH_CLI="$<TARGET_FILE:cellbench>")
+add_dependencies(daemon_cellbenchd_process_test cellbenchd cellbench)
+
+cellbench_add_test(daemon_line_framer_test
+  SOURCES line_framer_test.cpp
+  LIBS cellbench::daemon)
