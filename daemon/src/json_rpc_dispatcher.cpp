@@ -95,7 +95,7 @@ std::optional<std::string> JsonRpcDispatcher::handle_line(std::string_view line,
         if (!resp.is_null()) out.push_back(std::move(resp));
       }
       if (out.empty()) return std::nullopt;
-      return out.dump();
+      return out.dump(-1, ' ', false, json::error_handler_t::replace);
     }
     json resp = handle_one(req, registry_, session);
     if (resp.is_null()) return std::nullopt;
