@@ -258,6 +258,7 @@ class Storage::Impl {
         return false;
       }
       samples_.push_back(std::move(s));
+      ++enqueued_total_;
       if (samples_.size() < options_.max_batch) return true;
     }
     cv_.notify_one();
@@ -272,7 +273,7 @@ class Storage::Impl {
     {
       std::lock_guard lock(mutex_);
       if (stop_) throw StorageError("storage: closed");
-      tasks_.emplace_back([&task](const Db& db) { task(db); });
+      tasks_.push_back({[&task](const Db& db) { task(db); }, enqueued_total_});
     }
     cv_.notify_one();
     return future.get();
@@ -401,7 +402,7 @@ class Storage::Impl {
   void writer_loop() {
     for (;;) {
       std::deque<Sample> batch;
-      std::deque<std::function<void(const Db&)>> tasks;
+      std::deque<Task> tasks;
       bool stopping = false;
       {
         std::unique_lock lock(mutex_);
@@ -416,11 +417,16 @@ class Storage::Impl {
           batch.assign(std::make_move_iterator(samples_.begin()), std::make_move_iterator(end));
           samples_.erase(samples_.begin(), end);
         }
-        // Tasks wait for the samples queued before them: run them once the queue is drained.
-        if (samples_.empty()) tasks.swap(tasks_);
+        taken_total_ += batch.size();
+        // A task runs after the samples queued before it (and only those: a busy producer cannot
+        // starve it).
+        while (!tasks_.empty() && tasks_.front().samples_before <= taken_total_) {
+          tasks.push_back(std::move(tasks_.front()));
+          tasks_.pop_front();
+        }
       }
       if (!batch.empty()) commit_batch(batch);
-      for (auto& t : tasks) t(*writer_db_);
+      for (auto& t : tasks) t.run(*writer_db_);
       if (stopping) {
         std::lock_guard lock(mutex_);
         if (samples_.empty() && tasks_.empty()) break;
@@ -438,7 +444,13 @@ class Storage::Impl {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::deque<Sample> samples_;
-  std::deque<std::function<void(const Db&)>> tasks_;
+  struct Task {
+    std::function<void(const Db&)> run;
+    std::uint64_t samples_before = 0;  ///< enqueued_total_ when the task was queued
+  };
+  std::deque<Task> tasks_;
+  std::uint64_t enqueued_total_ = 0;
+  std::uint64_t taken_total_ = 0;
   StorageStats stats_;
   bool stop_ = false;
 

@@ -9,12 +9,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
+#include <future>
 #include <mutex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 extern char** environ;  // NOLINT: POSIX
@@ -142,6 +145,34 @@ TEST_F(StorageTest, OverflowIsRefusedAndCounted) {
   s.flush();
   EXPECT_EQ(s.count_tracker_samples(1), 10);
   EXPECT_EQ(s.stats().queued, 0U);
+}
+
+TEST_F(StorageTest, SynchronousWritesAreNotStarvedByAContinuousProducer) {
+  auto o = options();
+  // Small batches behind a deep, always refilled queue: the queue never drains while the producer
+  // runs, so a write that waited for an empty queue would never happen.
+  o.max_batch = 20;
+  o.queue_capacity = 2000;
+  Storage s(o);
+  std::atomic<bool> stop{false};
+  std::thread producer([&] {
+    for (std::uint32_t i = 0; !stop; ++i) s.enqueue(robot(7, i));  // keeps the queue full
+  });
+  auto writes = std::async(std::launch::async, [&] {
+    for (int i = 0; i < 3; ++i) {
+      const auto run = s.create_run("test.pose", "{}", std::nullopt, "moving");
+      s.record_transition(run, "moving", "aborted", "abort", "", true);
+    }
+    return true;
+  });
+  const bool finished = writes.wait_for(30s) == std::future_status::ready;
+  stop = true;
+  producer.join();
+  ASSERT_TRUE(finished) << "run writes starved behind the sample queue";
+  EXPECT_TRUE(writes.get());
+  EXPECT_EQ(s.list_runs(100, 0).size(), 3U);
+  s.flush();
+  EXPECT_GT(s.count_robot_samples(7), 0);
 }
 
 TEST_F(StorageTest, WalModeAndSchemaVersion) {
