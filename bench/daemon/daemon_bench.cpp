@@ -95,6 +95,10 @@ void BM_StorageSampleThroughput(benchmark::State& state) {
   }
   std::filesystem::remove_all(dir);
 }
-BENCHMARK(BM_StorageSampleThroughput)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StorageSampleThroughput)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->UseRealTime()  // the work is on the writer thread
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace

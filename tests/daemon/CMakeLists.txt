@@ -39,3 +39,7 @@ add_dependencies(daemon_cellbenchd_process_test cellbenchd cellbench)
 cellbench_add_test(daemon_line_framer_test
   SOURCES line_framer_test.cpp
   LIBS cellbench::daemon)
+
+cellbench_add_test(daemon_run_manager_test
+  SOURCES run_manager_test.cpp
+  LIBS cellbench::daemon)
