@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
@@ -90,10 +91,14 @@ class Daemon::Impl {
         started_at_(std::chrono::steady_clock::now()),
         work_(asio::make_work_guard(io_)) {
     if (!options_.logger) throw std::invalid_argument("Daemon: no logger");
-    log_ = options_.logger;
-    log_->set_level(spdlog::level::from_str(config_.daemon.log.level));
+    // The daemon's own logger: the caller's sinks plus the `log` topic, so the caller's logger is
+    // never modified while other threads may use it.
     topic_sink_ = std::make_shared<TopicSink>();
-    log_->sinks().push_back(topic_sink_);
+    std::vector<spdlog::sink_ptr> sinks = options_.logger->sinks();
+    sinks.push_back(topic_sink_);
+    log_ = std::make_shared<spdlog::logger>(options_.logger->name(), sinks.begin(), sinks.end());
+    log_->set_level(spdlog::level::from_str(config_.daemon.log.level));
+    log_->flush_on(spdlog::level::warn);
 
     std::filesystem::create_directories(config_.daemon.state_dir);
     StorageOptions so;
@@ -125,8 +130,6 @@ class Daemon::Impl {
     request_stop();
     wait();
     topic_sink_->set_target({});
-    auto& sinks = log_->sinks();
-    sinks.erase(std::remove(sinks.begin(), sinks.end(), topic_sink_), sinks.end());
   }
 
   Impl(const Impl&) = delete;

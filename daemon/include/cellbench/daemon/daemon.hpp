@@ -27,7 +27,7 @@ inline constexpr int kControlProtocolVersion = 1;
 
 struct DaemonOptions {
   bool handle_signals = false;             ///< SIGTERM/SIGINT -> request_stop() (cellbenchd main)
-  std::shared_ptr<spdlog::logger> logger;  ///< required; the daemon adds its `log` topic sink
+  std::shared_ptr<spdlog::logger> logger;  ///< required; its sinks (plus the `log` topic) are used
 };
 
 /// cellbenchd's core: storage (own writer thread), the control server and the run manager on one
