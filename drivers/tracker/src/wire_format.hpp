@@ -1,0 +1,65 @@
+#pragma once
+// Private helpers for the hand-written NDI reply parsers. The NDI TX layout is fixed-width
+// (sign + digits with an implied decimal point, upper-case hex); a general tokeniser or sscanf
+// would copy and re-scan, so the parsers read each field in place with these table lookups.
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+
+namespace cellbench::tracker::wire {
+
+inline constexpr std::array<std::int8_t, 256> kHexValue = [] {
+  std::array<std::int8_t, 256> t{};
+  for (auto& v : t) v = -1;
+  for (int i = 0; i < 10; ++i) t[static_cast<std::size_t>('0' + i)] = static_cast<std::int8_t>(i);
+  for (int i = 0; i < 6; ++i) {
+    t[static_cast<std::size_t>('A' + i)] = static_cast<std::int8_t>(10 + i);
+    t[static_cast<std::size_t>('a' + i)] = static_cast<std::int8_t>(10 + i);
+  }
+  return t;
+}();
+
+/// Reads `n` hex digits at p into out; false if any is not a hex digit.
+inline bool hex(const char* p, int n, std::uint32_t& out) noexcept {
+  std::uint32_t v = 0;
+  int bad = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::int8_t d = kHexValue[static_cast<unsigned char>(p[i])];
+    bad |= d;  // negative if any digit is invalid
+    v = (v << 4U) | static_cast<std::uint32_t>(d & 0x0F);
+  }
+  out = v;
+  return bad >= 0;
+}
+
+/// Reads a sign and `digits` decimal digits at p (e.g. "+001234"); false if malformed.
+inline bool signed_decimal(const char* p, int digits, std::int32_t& out) noexcept {
+  const char s = p[0];
+  if (s != '+' && s != '-') return false;
+  std::int32_t v = 0;
+  unsigned bad = 0;
+  for (int i = 1; i <= digits; ++i) {
+    const unsigned d = static_cast<unsigned>(static_cast<unsigned char>(p[i])) - '0';
+    bad |= static_cast<unsigned>(d > 9);
+    v = v * 10 + static_cast<std::int32_t>(d);
+  }
+  out = s == '-' ? -v : v;
+  return bad == 0;
+}
+
+inline std::uint16_t le16(const unsigned char* p) noexcept {
+  return static_cast<std::uint16_t>(p[0] | (p[1] << 8U));
+}
+inline std::uint32_t le32(const unsigned char* p) noexcept {
+  return static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8U) |
+         (static_cast<std::uint32_t>(p[2]) << 16U) | (static_cast<std::uint32_t>(p[3]) << 24U);
+}
+inline float lef32(const unsigned char* p) noexcept {
+  const std::uint32_t bits = le32(p);
+  float f = 0.0F;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+}  // namespace cellbench::tracker::wire
