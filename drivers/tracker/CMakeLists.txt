@@ -13,5 +13,14 @@ cellbench_add_library(tracker
     src/ndi_messages.cpp
     src/ndi_command.cpp
     src/tracker_error.cpp
+    src/transport.cpp
+    src/tcp_transport.cpp
+    src/serial_transport.cpp
+    src/frame_clock.cpp
+    src/sample_queue.cpp
+    src/ndi_session.cpp
+    src/ndi_link.cpp
+    src/line_stream_parser.cpp
+    src/line_stream_link.cpp
   PUBLIC_DEPS Threads::Threads
   PRIVATE_DEPS Boost::boost nlohmann_json::nlohmann_json)
