@@ -1,1 +1,9 @@
-# drivers/sim: targets are added by the issue that builds this driver.
+# drivers/sim: simulated devices (one library per device folder) and the cellbench-sim program.
+# Each device registers one subcommand from its own <device>_command.cpp (globbed below).
+find_package(CLI11 REQUIRED)
+add_subdirectory(tracker)
+
+file(GLOB SIM_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cpp)
+add_executable(cellbench-sim main.cpp ${SIM_COMMAND_SOURCES})
+target_link_libraries(cellbench-sim PRIVATE cellbench::options cellbench::sim_tracker CLI11::CLI11)
+install(TARGETS cellbench-sim RUNTIME DESTINATION bin)
