@@ -44,7 +44,11 @@ struct LineStreamLink::Impl {
 void LineStreamLink::Impl::stream(Transport& t, LinkStats& stats, std::uint32_t session) {
   using Clock = std::chrono::steady_clock;
   const LineStreamParser parser;
-  std::map<std::uint8_t, FrameClock> clocks;
+  struct HandleClock {
+    FrameClock clock;
+    int stale_run = 0;
+  };
+  std::map<std::uint8_t, HandleClock> clocks;
   std::string buf;
   std::string error;
   LineSample line_sample;
@@ -80,18 +84,26 @@ void LineStreamLink::Impl::stream(Transport& t, LinkStats& stats, std::uint32_t 
       ++stats.replies;
       if (line_sample.tool.status == ToolStatus::kMissing) ++stats.missing;
       auto it =
-          clocks.try_emplace(line_sample.tool.handle, config.frame_period_s, config.offset_window)
+          clocks
+              .try_emplace(line_sample.tool.handle,
+                           HandleClock{FrameClock(config.frame_period_s, config.offset_window)})
               .first;
       const auto [verdict, stamp] =
-          it->second.update(line_sample.frame, static_cast<double>(t_recv_us) * 1e-6);
+          it->second.clock.update(line_sample.frame, static_cast<double>(t_recv_us) * 1e-6);
       if (verdict == FrameClock::Verdict::kDuplicate) {
         ++stats.duplicates;
         continue;
       }
       if (verdict == FrameClock::Verdict::kStale) {
         ++stats.stale;
+        if (++it->second.stale_run >= 3) {  // the sender restarted its counter
+          it->second.stale_run = 0;
+          it->second.clock.reset();
+          ++stats.frame_resyncs;
+        }
         continue;
       }
+      it->second.stale_run = 0;
       stats.frame_gaps += stamp.gap;
       if (stamp.wrapped) ++stats.frame_wraps;
       TrackerSample s;

@@ -22,6 +22,7 @@ struct NdiLink::Impl {
   std::string last_error;
   State state = State::kStopped;
   std::uint32_t sessions = 0;
+  std::uint32_t timebase = 0;  // link thread only
   bool stop_requested = false;
   std::thread thread;
 
@@ -49,12 +50,15 @@ struct NdiLink::Impl {
 
   void run();
   void track(Transport& transport, LinkStats& stats, std::uint32_t session);
+  static constexpr int kStaleRunForResync = 3;
 };
 
 void NdiLink::Impl::track(Transport& transport, LinkStats& stats, std::uint32_t session) {
   NdiSession ndi(transport, config.session, stats);
   ndi.start();
   clock.reset();
+  ++timebase;
+  int stale_run = 0;
   {
     const std::lock_guard lock(mutex);
     sessions = session;
@@ -93,13 +97,22 @@ void NdiLink::Impl::track(Transport& transport, LinkStats& stats, std::uint32_t 
       ++stats.duplicates;
     } else if (verdict == FrameClock::Verdict::kStale) {
       ++stats.stale;
+      // Several older frames in a row: the tracker's counter restarted (or jumped by more than
+      // 2^31). Start a new time base instead of dropping everything from now on.
+      if (++stale_run >= kStaleRunForResync) {
+        stale_run = 0;
+        clock.reset();
+        ++timebase;
+        ++stats.frame_resyncs;
+      }
     } else {
+      stale_run = 0;
       stats.frame_gaps += stamp.gap;
       if (stamp.wrapped) ++stats.frame_wraps;
       TrackerSample s;
       s.frame = stamp.frame;
       s.frame_raw = timed->frame;
-      s.session = session;
+      s.session = timebase;
       s.t_frame_s = stamp.t_frame_s;
       s.t_host_send_us = t_send;
       s.t_host_recv_us = t_recv;

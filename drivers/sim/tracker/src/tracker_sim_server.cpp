@@ -301,7 +301,9 @@ void TrackerSimServer::inject(const SimFault& fault) {
 
 SimTrackerCounters TrackerSimServer::counters() const {
   const std::lock_guard lock(impl_->mutex);
-  return impl_->device.counters();
+  SimTrackerCounters c = impl_->device.counters();
+  c.baud = impl_->device.baud();
+  return c;
 }
 
 }  // namespace cellbench::sim_tracker

@@ -19,7 +19,8 @@ struct LinkStats {
   std::uint64_t stale = 0;        ///< replies with an older frame number (dropped)
   std::uint64_t frame_gaps = 0;   ///< frames skipped between consecutive samples
   std::uint64_t frame_wraps = 0;  ///< 32-bit frame counter wraps seen
-  std::uint64_t reconnects = 0;   ///< sessions re-established after a failure
+  std::uint64_t frame_resyncs = 0;    ///< frame counter restarts (3 older frames in a row)
+  std::uint64_t reconnects = 0;       ///< sessions re-established after a failure
   std::uint64_t queue_overflows = 0;  ///< samples dropped because the queue was full
 };
 

@@ -23,6 +23,7 @@ struct SimTrackerCounters {
   std::uint64_t truncated = 0;
   std::uint64_t stalls = 0;
   std::uint64_t connections = 0;
+  unsigned baud = 9600;  ///< the baud the simulated tracker is at (COMM / break)
 };
 
 /// The protocol engine of the simulated NDI tracker, without any I/O: it takes command lines and
