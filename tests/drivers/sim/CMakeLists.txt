@@ -4,3 +4,7 @@ cellbench_add_test(tracker_sim_fault_test SOURCES tracker_sim_fault_test.cpp
   LIBS cellbench::tracker cellbench::sim_tracker)
 cellbench_add_test(tracker_sim_device_test SOURCES tracker_sim_device_test.cpp
   LIBS cellbench::tracker cellbench::sim_tracker)
+cellbench_add_test(tracker_probe_cli_test SOURCES tracker_probe_cli_test.cpp
+  LIBS cellbench::tracker cellbench::sim_tracker nlohmann_json::nlohmann_json)
+target_compile_definitions(tracker_probe_cli_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>")
+add_dependencies(tracker_probe_cli_test cellbench)
