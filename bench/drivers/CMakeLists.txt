@@ -1,0 +1,9 @@
+# Driver benchmarks (run from the release preset; figures in docs/tracker.md).
+add_executable(bench_tracker_parse tracker_parse_bench.cpp)
+target_link_libraries(bench_tracker_parse PRIVATE cellbench::options cellbench::tracker
+                                                  benchmark::benchmark benchmark::benchmark_main)
+
+add_executable(bench_tracker_link tracker_link_bench.cpp)
+target_link_libraries(bench_tracker_link PRIVATE cellbench::options cellbench::tracker
+                                                 cellbench::sim_tracker benchmark::benchmark
+                                                 benchmark::benchmark_main)
