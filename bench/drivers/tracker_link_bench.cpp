@@ -36,8 +36,7 @@ void BM_EndToEndTcp(benchmark::State& state) {
   lc.session.use_bx = bx;
   lc.frame_period_s = 1e-6;
   const auto port = server.tcp_port();
-  trk::NdiLink link([port] { return std::make_unique<trk::TcpTransport>("127.0.0.1", port); },
-                    lc);
+  trk::NdiLink link([port] { return std::make_unique<trk::TcpTransport>("127.0.0.1", port); }, lc);
   link.start();
   if (!link.samples().pop(std::chrono::seconds(10))) {
     state.SkipWithError("no sample from the simulator");

@@ -92,7 +92,8 @@ void NdiSession::discard_stale() {
 std::string NdiSession::command(std::string_view name, std::string_view params,
                                 std::chrono::milliseconds timeout) {
   const std::string cmd = format_ndi_command(name, params, config_.crc_commands);
-  const std::string label = std::string(name) + (params.empty() ? "" : " " + std::string(params));
+  std::string label(name);  // appended piecewise: GCC 12 warns falsely on " " + string (-Wrestrict)
+  if (!params.empty()) label.append(" ").append(params);
   std::string frame;
   std::string failure;
   for (int attempt = 0; attempt <= config_.command_retries; ++attempt) {

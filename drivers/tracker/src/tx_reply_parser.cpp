@@ -30,18 +30,41 @@ class Cursor {
     p_ += n;
     return true;
   }
-  bool fixed(int digits, double scale, double& v) {
+  template <int N>
+  bool hex(std::uint32_t& v) {
+    if (!has(N) || !wire::hex<N>(p_, v)) return false;
+    p_ += N;
+    return true;
+  }
+  template <int D>
+  bool fixed(double scale, double& v) {
     std::int32_t i = 0;
-    if (!has(static_cast<std::size_t>(digits) + 1) || !wire::signed_decimal(p_, digits, i)) {
-      return false;
-    }
-    p_ += digits + 1;
+    if (!has(D + 1) || !wire::signed_decimal<D>(p_, i)) return false;
+    p_ += D + 1;
     v = static_cast<double>(i) / scale;
     return true;
   }
   bool xyz(std::array<double, 3>& p_mm) {
-    return fixed(6, kPosScale, p_mm[0]) && fixed(6, kPosScale, p_mm[1]) &&
-           fixed(6, kPosScale, p_mm[2]);
+    return fixed<6>(kPosScale, p_mm[0]) && fixed<6>(kPosScale, p_mm[1]) &&
+           fixed<6>(kPosScale, p_mm[2]);
+  }
+  /// The 51-character transform (4 quaternion, 3 position, 1 error fields), one bounds check and
+  /// one validity branch for all eight fields.
+  bool transform(ToolRecord& t) {
+    if (!has(51)) return false;
+    const char* p = p_;
+    std::int32_t v[8];
+    const bool ok = wire::signed_decimal<5>(p, v[0]) & wire::signed_decimal<5>(p + 6, v[1]) &
+                    wire::signed_decimal<5>(p + 12, v[2]) & wire::signed_decimal<5>(p + 18, v[3]) &
+                    wire::signed_decimal<6>(p + 24, v[4]) & wire::signed_decimal<6>(p + 31, v[5]) &
+                    wire::signed_decimal<6>(p + 38, v[6]) & wire::signed_decimal<5>(p + 45, v[7]);
+    if (!ok) return false;
+    for (int k = 0; k < 4; ++k) t.q_tracker_tool[static_cast<std::size_t>(k)] = v[k] / kQuatScale;
+    for (int k = 0; k < 3; ++k)
+      t.p_tracker_tool_mm[static_cast<std::size_t>(k)] = v[4 + k] / kPosScale;
+    t.rms_mm = v[7] / kQuatScale;
+    p_ += 51;
+    return true;
   }
   void skip(std::size_t n) { p_ += n; }
 
@@ -107,7 +130,7 @@ ReplyParseResult TxReplyParser::parse(std::string_view frame, TrackingReply& out
   out.tools.resize(count);
   for (auto& t : out.tools) {
     std::uint32_t handle = 0;
-    if (!c.hex(2, handle)) return fail(c, "handle is not 2 hex digits");
+    if (!c.hex<2>(handle)) return fail(c, "handle is not 2 hex digits");
     t.handle = static_cast<std::uint8_t>(handle);
     t.has_frame = true;
     t.has_single_stray = false;
@@ -115,14 +138,9 @@ ReplyParseResult TxReplyParser::parse(std::string_view frame, TrackingReply& out
     const char first = c.peek();
     if (first == '+' || first == '-') {
       t.status = ToolStatus::kValid;
-      if (!c.fixed(5, kQuatScale, t.q_tracker_tool[0]) ||
-          !c.fixed(5, kQuatScale, t.q_tracker_tool[1]) ||
-          !c.fixed(5, kQuatScale, t.q_tracker_tool[2]) ||
-          !c.fixed(5, kQuatScale, t.q_tracker_tool[3])) {
-        return fail(c, "quaternion field is not sign + 5 digits");
+      if (!c.transform(t)) {
+        return fail(c, "transform is not 4 x (sign + 5), 3 x (sign + 6), 1 x (sign + 5) digits");
       }
-      if (!c.xyz(t.p_tracker_tool_mm)) return fail(c, "position field is not sign + 6 digits");
-      if (!c.fixed(5, kQuatScale, t.rms_mm)) return fail(c, "RMS error is not sign + 5 digits");
     } else {
       t.q_tracker_tool = {1.0, 0.0, 0.0, 0.0};
       t.p_tracker_tool_mm = {0.0, 0.0, 0.0};
@@ -145,8 +163,8 @@ ReplyParseResult TxReplyParser::parse(std::string_view frame, TrackingReply& out
       }
     }
     if (t.has_frame) {
-      if (!c.hex(8, t.port_status)) return fail(c, "port status is not 8 hex digits");
-      if (!c.hex(8, t.frame)) return fail(c, "frame number is not 8 hex digits");
+      if (!c.hex<8>(t.port_status)) return fail(c, "port status is not 8 hex digits");
+      if (!c.hex<8>(t.frame)) return fail(c, "frame number is not 8 hex digits");
     }
     if (t.has_frame && (options_ & reply_option::kToolInfo) != 0) {
       if (!c.has(20)) return fail(c, "tool info shorter than 20 characters");

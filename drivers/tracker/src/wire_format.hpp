@@ -20,6 +20,35 @@ inline constexpr std::array<std::int8_t, 256> kHexValue = [] {
   return t;
 }();
 
+/// Reads N hex digits at p into out; false if any is not a hex digit (unrolled).
+template <int N>
+inline bool hex(const char* p, std::uint32_t& out) noexcept {
+  std::uint32_t v = 0;
+  int bad = 0;
+  for (int i = 0; i < N; ++i) {
+    const std::int8_t d = kHexValue[static_cast<unsigned char>(p[i])];
+    bad |= d;
+    v = (v << 4U) | static_cast<std::uint32_t>(d & 0x0F);
+  }
+  out = v;
+  return bad >= 0;
+}
+
+/// Reads a sign and D decimal digits at p (e.g. "+001234"); false if malformed (unrolled).
+template <int D>
+inline bool signed_decimal(const char* p, std::int32_t& out) noexcept {
+  const char s = p[0];
+  std::int32_t v = 0;
+  unsigned bad = static_cast<unsigned>(s != '+') & static_cast<unsigned>(s != '-');
+  for (int i = 1; i <= D; ++i) {
+    const unsigned d = static_cast<unsigned>(static_cast<unsigned char>(p[i])) - '0';
+    bad |= static_cast<unsigned>(d > 9);
+    v = v * 10 + static_cast<std::int32_t>(d);
+  }
+  out = s == '-' ? -v : v;
+  return bad == 0;
+}
+
 /// Reads `n` hex digits at p into out; false if any is not a hex digit.
 inline bool hex(const char* p, int n, std::uint32_t& out) noexcept {
   std::uint32_t v = 0;
