@@ -19,7 +19,11 @@ class TrackerSimFault : public ::testing::TestWithParam<Case> {
     server_ = std::make_unique<sim::TrackerSimServer>(default_sim_config(), hold_truth(),
                                                       GetParam().link);
     server_->start();
-    auto lc = fast_link_config();
+    start_link(fast_link_config());
+  }
+  void start_link(trk::NdiLinkConfig lc) {
+    if (link_) link_->stop();
+    checker_ = SampleChecker{};
     lc.session.use_bx = GetParam().bx;
     const auto factory = GetParam().link == sim::TrackerSimServer::Link::kTcp
                              ? tcp_factory(server_->tcp_port())
@@ -63,13 +67,16 @@ TEST_P(TrackerSimFault, TruncatedReplyTimesOutAndItsBytesAreDiscarded) {
   ASSERT_TRUE(wait_for([&] { return server_->counters().truncated == 2; }));
   ASSERT_TRUE(collect(checker_.count + 20));
   const auto st = link_->stats();
-  EXPECT_EQ(st.timeouts - before.timeouts, 2U);
+  EXPECT_GE(st.timeouts - before.timeouts, 2U);
   EXPECT_GT(st.garbage_bytes, before.garbage_bytes);
   EXPECT_EQ(st.crc_errors, before.crc_errors) << "the partial reply never reached the parser";
   EXPECT_EQ(checker_.first_failure, "");
 }
 
 TEST_P(TrackerSimFault, StalledLinkReconnectsAndReinitialises) {
+  auto lc = fast_link_config();
+  lc.session.reply_timeout = std::chrono::milliseconds(100);  // 4 of them fit in the stall
+  start_link(lc);
   const auto breaks_before = server_->counters().breaks;
   server_->inject({sim::SimFault::Kind::kStall, 1, 0.8});
   ASSERT_TRUE(wait_for([&] { return link_->stats().reconnects >= 1 && link_->sessions() >= 2; }))

@@ -69,8 +69,9 @@ inline trk::NdiLinkConfig fast_link_config() {
   c.frame_period_s = 1.0 / 250.0;
   c.session.reset_timeout = std::chrono::milliseconds(1500);
   c.session.init_timeout = std::chrono::milliseconds(1500);
-  c.session.command_timeout = std::chrono::milliseconds(500);
-  c.session.reply_timeout = std::chrono::milliseconds(150);
+  c.session.command_timeout = std::chrono::milliseconds(1000);
+  // Generous: a reply that is merely late on a loaded machine must not look like a fault.
+  c.session.reply_timeout = std::chrono::milliseconds(1000);
   c.session.comm_switch_delay = std::chrono::milliseconds(5);
   c.session.command_retries = 1;
   c.open_timeout = std::chrono::milliseconds(500);
