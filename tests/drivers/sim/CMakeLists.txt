@@ -8,3 +8,6 @@ cellbench_add_test(tracker_probe_cli_test SOURCES tracker_probe_cli_test.cpp
   LIBS cellbench::tracker cellbench::sim_tracker nlohmann_json::nlohmann_json)
 target_compile_definitions(tracker_probe_cli_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>")
 add_dependencies(tracker_probe_cli_test cellbench)
+cellbench_add_test(tracker_sim_cli_test SOURCES tracker_sim_cli_test.cpp LIBS cellbench::tracker)
+target_compile_definitions(tracker_sim_cli_test PRIVATE CELLBENCH_SIM="$<TARGET_FILE:cellbench-sim>")
+add_dependencies(tracker_sim_cli_test cellbench-sim)

@@ -282,6 +282,10 @@ void TrackerSimServer::stop() {
     [[maybe_unused]] const ssize_t n = ::write(impl_->wake_fd.get(), &one, sizeof one);
   }
   if (impl_->thread.joinable()) impl_->thread.join();
+  // A stopped simulator is a dead device: connections reset, the pty hangs up.
+  impl_->client_fd.reset();
+  impl_->listen_fd.reset();
+  impl_->slave_keep.reset();
 }
 
 std::uint16_t TrackerSimServer::tcp_port() const { return impl_->port; }
