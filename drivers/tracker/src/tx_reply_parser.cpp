@@ -54,10 +54,18 @@ class Cursor {
     if (!has(51)) return false;
     const char* p = p_;
     std::int32_t v[8];
-    const bool ok = wire::signed_decimal<5>(p, v[0]) & wire::signed_decimal<5>(p + 6, v[1]) &
-                    wire::signed_decimal<5>(p + 12, v[2]) & wire::signed_decimal<5>(p + 18, v[3]) &
-                    wire::signed_decimal<6>(p + 24, v[4]) & wire::signed_decimal<6>(p + 31, v[5]) &
-                    wire::signed_decimal<6>(p + 38, v[6]) & wire::signed_decimal<5>(p + 45, v[7]);
+    bool ok = false;
+    if (has(54)) {  // the SWAR reads 8 bytes from each field's first digit
+      ok = wire::signed_decimal_swar<5>(p, v[0]) & wire::signed_decimal_swar<5>(p + 6, v[1]) &
+           wire::signed_decimal_swar<5>(p + 12, v[2]) & wire::signed_decimal_swar<5>(p + 18, v[3]) &
+           wire::signed_decimal_swar<6>(p + 24, v[4]) & wire::signed_decimal_swar<6>(p + 31, v[5]) &
+           wire::signed_decimal_swar<6>(p + 38, v[6]) & wire::signed_decimal_swar<5>(p + 45, v[7]);
+    } else {
+      ok = wire::signed_decimal<5>(p, v[0]) & wire::signed_decimal<5>(p + 6, v[1]) &
+           wire::signed_decimal<5>(p + 12, v[2]) & wire::signed_decimal<5>(p + 18, v[3]) &
+           wire::signed_decimal<6>(p + 24, v[4]) & wire::signed_decimal<6>(p + 31, v[5]) &
+           wire::signed_decimal<6>(p + 38, v[6]) & wire::signed_decimal<5>(p + 45, v[7]);
+    }
     if (!ok) return false;
     for (int k = 0; k < 4; ++k) t.q_tracker_tool[static_cast<std::size_t>(k)] = v[k] / kQuatScale;
     for (int k = 0; k < 3; ++k)

@@ -49,6 +49,28 @@ inline bool signed_decimal(const char* p, std::int32_t& out) noexcept {
   return bad == 0;
 }
 
+/// Sign + D decimal digits (D <= 7) with SWAR arithmetic: loads 8 bytes starting at the first
+/// digit, so the caller guarantees 8 readable bytes from p + 1. Same result as signed_decimal<D>.
+template <int D>
+inline bool signed_decimal_swar(const char* p, std::int32_t& out) noexcept {
+  static_assert(D >= 1 && D <= 7);
+  const char s = p[0];
+  std::uint64_t v = 0;
+  std::memcpy(&v, p + 1, 8);  // little-endian: the first digit in the low byte
+  constexpr std::uint64_t kMask = (std::uint64_t{1} << (8 * D)) - 1;
+  v = (v & kMask) - (0x3030303030303030ULL & kMask);
+  // Every byte must be 0..9: no borrow (bit 7 clear) and no value above 9.
+  const std::uint64_t bad_bits =
+      (v | (v + (0x7676767676767676ULL & kMask))) & 0x8080808080808080ULL & kMask;
+  v <<= 8 * (8 - D);  // leading zero digits
+  v = (v * 10) + (v >> 8);
+  v = ((v & 0x000000FF000000FFULL) * (100 + (1000000ULL << 32))) +
+      (((v >> 16) & 0x000000FF000000FFULL) * (1 + (10000ULL << 32)));
+  const auto value = static_cast<std::int32_t>(v >> 32);
+  out = s == '-' ? -value : value;
+  return bad_bits == 0 && (s == '+' || s == '-');
+}
+
 /// Reads `n` hex digits at p into out; false if any is not a hex digit.
 inline bool hex(const char* p, int n, std::uint32_t& out) noexcept {
   std::uint32_t v = 0;

@@ -1,6 +1,8 @@
 // TX (ASCII) reply parsing on literal replies: every layout edge case of the reference.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -273,6 +275,41 @@ TEST(TrackerTxParser, ToolMarkerPositionsOption) {
   ASSERT_TRUE(res.ok()) << res.what << " at " << res.offset;
   ASSERT_EQ(r.tools[0].markers.size(), 3U);
   EXPECT_DOUBLE_EQ(r.tools[0].markers[2].p_mm[2], 9.0);
+}
+
+// Seeded random replies: every field value comes back exactly; any non-digit in a transform
+// field (with the CRC fixed up, so only the layout check can catch it) is rejected.
+TEST(TrackerTxParser, RandomRepliesRoundTripAndCorruptDigitsAreRejected) {
+  std::mt19937 rng(2024);
+  std::uniform_int_distribution<int> q(-99999, 99999);
+  std::uniform_int_distribution<int> pos(-999999, 999999);
+  const TxReplyParser parser;
+  TrackingReply r;
+  for (int it = 0; it < 2000; ++it) {
+    int v[8] = {q(rng), q(rng), q(rng), q(rng), pos(rng), pos(rng), pos(rng), q(rng)};
+    std::string p = "010A";
+    char b[16];
+    for (int k = 0; k < 8; ++k) {
+      std::snprintf(b, sizeof b, "%c%0*d", v[k] < 0 ? '-' : '+', (k >= 4 && k < 7) ? 6 : 5,
+                    v[k] < 0 ? -v[k] : v[k]);
+      p += b;
+    }
+    p += "0000003100000001\n0000";
+    ASSERT_TRUE(parser.parse(format_ndi_reply(p), r).ok()) << p;
+    const auto& t = r.tools[0];
+    for (int k = 0; k < 4; ++k) ASSERT_EQ(t.q_tracker_tool[k], v[k] / 10000.0) << p;
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(t.p_tracker_tool_mm[k], v[4 + k] / 100.0) << p;
+    ASSERT_EQ(t.rms_mm, v[7] / 10000.0);
+    // Corrupt one character of the transform (not a sign) into a non-digit.
+    std::string bad = p;
+    std::size_t at = 0;
+    do {
+      at = 4 + rng() % 51;
+    } while (bad[at] == '+' || bad[at] == '-');
+    const char junk[] = {'/', ':', ' ', 'A', '\0', '\x80', '+'};
+    bad[at] = junk[rng() % sizeof junk];
+    ASSERT_EQ(parser.parse(format_ndi_reply(bad), r).kind, ReplyKind::kMalformed) << bad;
+  }
 }
 
 TEST(TrackerTxParser, OptionValidation) {
