@@ -1,1 +1,12 @@
-# drivers/kuka: targets are added by the issue that builds this driver.
+# drivers/kuka: RSI (UDP state stream and corrections) and EKI (TCP motion commands).
+# Controller-side files (KRL, EKI and RSI configuration) live in krc/ and are checked by
+# tests/drivers/kuka/krc_files_test.cpp.
+find_package(Boost 1.74 REQUIRED)
+find_package(pugixml REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+
+cellbench_add_library(kuka
+  SOURCES src/rsi_parser.cpp src/rsi_writer.cpp src/correction_limiter.cpp
+          src/latency_histogram.cpp src/rsi_link.cpp
+  PRIVATE_DEPS Boost::headers spdlog::spdlog pugixml::pugixml Threads::Threads)
