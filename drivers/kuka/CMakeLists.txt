@@ -8,5 +8,6 @@ find_package(Threads REQUIRED)
 
 cellbench_add_library(kuka
   SOURCES src/rsi_parser.cpp src/rsi_writer.cpp src/correction_limiter.cpp
-          src/latency_histogram.cpp src/rsi_link.cpp
+          src/latency_histogram.cpp src/rsi_link.cpp src/xml_record_splitter.cpp
+          src/eki_messages.cpp src/eki_client.cpp
   PRIVATE_DEPS Boost::headers spdlog::spdlog pugixml::pugixml Threads::Threads)

@@ -1,0 +1,128 @@
+#include "cellbench/sim_krc/kr16_kinematics.hpp"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "pose_math.hpp"
+
+namespace cellbench::sim_krc {
+namespace {
+
+constexpr double kDeg = detail::kDegToRad;
+
+using detail::to_iso;
+using detail::to_pose;
+
+Eigen::Isometry3d fk_iso(const Kr16Parameters& P, const kuka::JointsDeg& q) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (std::size_t i = 0; i < 6; ++i) {
+    const DhJoint& j = P.joints[i];
+    const double theta = (j.sign * q[i] + j.theta_offset_deg) * kDeg;
+    // Modified DH: Rx(alpha) Tx(a) Rz(theta) Tz(d).
+    Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
+    step.rotate(Eigen::AngleAxisd(j.alpha_deg * kDeg, Eigen::Vector3d::UnitX()));
+    step.translate(Eigen::Vector3d(j.a_mm, 0, 0));
+    step.rotate(Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()));
+    step.translate(Eigen::Vector3d(0, 0, j.d_mm));
+    T = T * step;
+  }
+  return T * to_iso(P.flange_tcp);
+}
+
+Eigen::Matrix<double, 6, 1> pose_error(const Eigen::Isometry3d& target,
+                                       const Eigen::Isometry3d& current) {
+  Eigen::Matrix<double, 6, 1> e;
+  e.head<3>() = target.translation() - current.translation();
+  const Eigen::AngleAxisd aa(target.linear() * current.linear().transpose());
+  // Orientation error weighted so 1 rad ~ 1000 mm: both matter at the flange.
+  e.tail<3>() = aa.axis() * aa.angle() * 1000.0;
+  return e;
+}
+
+}  // namespace
+
+Kr16Parameters Kr16Parameters::nominal() {
+  Kr16Parameters p;
+  // alpha_{i-1}, a_{i-1}, d_i, theta offset, sign, limits (KR 16 arc HW, kinematics.md).
+  p.joints[0] = {0.0, 0.0, 675.0, 0.0, -1.0, -185.0, 185.0};
+  p.joints[1] = {-90.0, 260.0, 0.0, 0.0, 1.0, -155.0, 35.0};
+  p.joints[2] = {0.0, 680.0, 0.0, -90.0, 1.0, -120.0, 154.0};
+  p.joints[3] = {-90.0, 170.0, 675.0, 0.0, -1.0, -165.0, 165.0};
+  p.joints[4] = {90.0, 0.0, 0.0, 0.0, 1.0, -130.0, 130.0};
+  p.joints[5] = {-90.0, 0.0, 200.0, 180.0, -1.0, -350.0, 350.0};
+  return p;
+}
+
+Kr16Kinematics::Kr16Kinematics(const Kr16Parameters& params) : params_(params) {}
+
+kuka::KukaPose Kr16Kinematics::forward(const kuka::JointsDeg& q_deg) const {
+  return to_pose(fk_iso(params_, q_deg));
+}
+
+bool Kr16Kinematics::within_limits(const kuka::JointsDeg& q) const {
+  for (std::size_t i = 0; i < 6; ++i) {
+    if (q[i] < params_.joints[i].min_deg || q[i] > params_.joints[i].max_deg) return false;
+  }
+  return true;
+}
+
+std::optional<kuka::JointsDeg> Kr16Kinematics::solve_from(const kuka::KukaPose& tcp,
+                                                          const kuka::JointsDeg& seed) const {
+  // Damped least squares with a numerical Jacobian; converges in a few iterations from a nearby
+  // seed (the previous interpolation step), in tens from a standard pose.
+  const Eigen::Isometry3d target = to_iso(tcp);
+  kuka::JointsDeg q = seed;
+  double lambda = 1.0;
+  for (int it = 0; it < 200; ++it) {
+    const Eigen::Isometry3d cur = fk_iso(params_, q);
+    const Eigen::Matrix<double, 6, 1> e = pose_error(target, cur);
+    if (e.head<3>().norm() < 1e-7 && e.tail<3>().norm() < 1e-6) {
+      // Bring revolute values into their limits by whole turns where possible.
+      for (std::size_t k = 0; k < 6; ++k) {
+        q[k] = std::remainder(q[k], 360.0);
+        if (q[k] < params_.joints[k].min_deg) q[k] += 360.0;
+        if (q[k] > params_.joints[k].max_deg) q[k] -= 360.0;
+      }
+      return within_limits(q) ? std::optional(q) : std::nullopt;
+    }
+    Eigen::Matrix<double, 6, 6> J;
+    constexpr double h = 1e-6;  // deg
+    for (std::size_t k = 0; k < 6; ++k) {
+      kuka::JointsDeg qh = q;
+      qh[k] += h;
+      J.col(static_cast<Eigen::Index>(k)) = -pose_error(target, fk_iso(params_, qh)) / h + e / h;
+    }
+    const Eigen::Matrix<double, 6, 6> JJt = J * J.transpose();
+    const Eigen::Matrix<double, 6, 1> dq =
+        J.transpose() * (JJt + lambda * Eigen::Matrix<double, 6, 6>::Identity()).ldlt().solve(e);
+    kuka::JointsDeg qn = q;
+    for (std::size_t k = 0; k < 6; ++k)
+      qn[k] += std::clamp(dq(static_cast<Eigen::Index>(k)), -20.0, 20.0);
+    const double en = pose_error(target, fk_iso(params_, qn)).norm();
+    if (en < e.norm()) {
+      q = qn;
+      lambda = std::max(lambda * 0.3, 1e-9);
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e9) break;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<kuka::JointsDeg> Kr16Kinematics::inverse(const kuka::KukaPose& tcp,
+                                                       const kuka::JointsDeg& seed) const {
+  if (auto q = solve_from(tcp, seed)) return q;
+  static constexpr kuka::JointsDeg kSeeds[] = {{0, -90, 90, 0, 0, 0},
+                                               {0, -60, 100, 0, 40, 0},
+                                               {0, -100, 60, 0, -30, 0},
+                                               {30, -80, 80, 10, 30, -10},
+                                               {-30, -80, 80, -10, 30, 10}};
+  for (const auto& s : kSeeds) {
+    if (auto q = solve_from(tcp, s)) return q;
+  }
+  return std::nullopt;
+}
+
+}  // namespace cellbench::sim_krc
