@@ -4,7 +4,7 @@ file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 cellbench_add_library(cli
   SOURCES ${CLI_SOURCES}
   PUBLIC_DEPS cellbench::calib
-  PRIVATE_DEPS nlohmann_json::nlohmann_json CLI11::CLI11)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json CLI11::CLI11 cellbench::kuka)
 
 add_executable(cellbench main.cpp)
 target_link_libraries(cellbench PRIVATE cellbench::options cellbench::cli)

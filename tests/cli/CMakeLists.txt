@@ -7,3 +7,9 @@ cellbench_add_test(cli_calib_base_test
   LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_calib_base_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>")
 add_dependencies(cli_calib_base_test cellbench)
+
+cellbench_add_test(cli_rsi_listen_test
+  SOURCES rsi_listen_cli_test.cpp
+  LIBS cellbench::sim_krc nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_rsi_listen_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>")
+add_dependencies(cli_rsi_listen_test cellbench)

@@ -6,6 +6,7 @@
 
 #include "cellbench/cli/calib_commands.hpp"
 #include "cellbench/cli/command_context.hpp"
+#include "cellbench/cli/rsi_commands.hpp"
 
 namespace cellbench::cli {
 
@@ -15,6 +16,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
                "cellbench"};
   app.require_subcommand(1);
   add_calib_commands(app, ctx);
+  add_rsi_commands(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -103,7 +103,8 @@ struct RsiLink::Impl {
     std::uint64_t prev_ipoc = 0;
     bool have_prev = false;
     std::int64_t prev_delay = 0;
-    double n_periods = 0.0, mean_period = 0.0, sum_sq_dev = 0.0;
+    double n_periods = 0.0, mean_period = 0.0, m2 = 0.0;
+    std::uint64_t min_step = ~std::uint64_t{0};
 
     while (!stop_requested.load(std::memory_order_relaxed)) {
       pollfd pfd{fd, POLLIN, 0};
@@ -141,13 +142,24 @@ struct RsiLink::Impl {
         last_delay.store(state.delay, std::memory_order_relaxed);
       }
       if (have_prev && state.ipoc > prev_ipoc) {
-        const double period_us = static_cast<double>(t_rx - prev_rx_ns) * 1e-3;
-        const double dev = period_us - static_cast<double>(state.ipoc - prev_ipoc) * 1000.0;
-        n_periods += 1.0;
-        mean_period += (period_us - mean_period) / n_periods;
-        sum_sq_dev += dev * dev;
-        period_mean_us.store(mean_period, std::memory_order_relaxed);
-        period_jitter_us.store(std::sqrt(sum_sq_dev / n_periods), std::memory_order_relaxed);
+        // Jitter over consecutive datagrams only (IPOC step = the cycle); a lost datagram's
+        // doubled interval is not jitter. Independent of any simulator time scale.
+        const std::uint64_t step = state.ipoc - prev_ipoc;
+        if (step < min_step) {
+          min_step = step;
+          n_periods = 0.0;
+          mean_period = 0.0;
+          m2 = 0.0;
+        }
+        if (step == min_step) {
+          const double period_us = static_cast<double>(t_rx - prev_rx_ns) * 1e-3;
+          n_periods += 1.0;
+          const double d = period_us - mean_period;
+          mean_period += d / n_periods;
+          m2 += d * (period_us - mean_period);
+          period_mean_us.store(mean_period, std::memory_order_relaxed);
+          period_jitter_us.store(std::sqrt(m2 / n_periods), std::memory_order_relaxed);
+        }
       }
       have_prev = true;
       prev_rx_ns = t_rx;

@@ -237,3 +237,36 @@ TEST(RsiLoopback, DelayCountsConsecutiveLateCyclesAndHoldonApplies) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(RsiLoopback, MalformedDatagramsAreCountedAndNeverAnswered) {
+  kuka::RsiLink link(link_config());
+  link.start();
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  to.sin_port = htons(link.local_port());
+  const auto send = [&](const std::string& d) {
+    ::sendto(fd, d.data(), d.size(), 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
+  };
+  send("<Rob Type=\"KUKA\"><AIPos A1=\"0.0\"/></Rob>");  // no IPOC
+  send("<Rob Type=\"KUKA\"><IPOC>12</IPOC>");            // truncated
+  send(std::string(60000, '\x7f'));                      // garbage
+  send("<Rob Type=\"KUKA\"><IPOC>4711</IPOC></Rob>");    // good: the only answer
+  ASSERT_TRUE(wait_for([&] { return link.stats().cycles == 1; }));
+  EXPECT_EQ(link.stats().malformed, 3u);
+  char buf[2048];
+  const auto n = ::recv(fd, buf, sizeof buf, 0);
+  ASSERT_GT(n, 0);
+  const std::string reply(buf, static_cast<std::size_t>(n));
+  EXPECT_NE(reply.find("<IPOC>4711</IPOC>"), std::string::npos) << reply;
+  // Nothing else arrives: the malformed ones were not answered (they came first).
+  pollfd p{fd, POLLIN, 0};
+  EXPECT_EQ(::poll(&p, 1, 100), 0);
+  ::close(fd);
+  link.stop();
+}
+
+}  // namespace

@@ -15,8 +15,8 @@ struct RsiLinkStats {
   std::uint64_t send_errors = 0;    ///< replies the socket refused
   std::uint64_t clamped = 0;        ///< cycles whose correction hit a limit
   std::int64_t last_delay = 0;      ///< last <Delay D> value
-  double period_mean_us = 0.0;      ///< mean host receive interval
-  double period_jitter_us = 0.0;    ///< RMS of (receive interval - IPOC interval)
+  double period_mean_us = 0.0;      ///< mean host receive interval of consecutive cycles
+  double period_jitter_us = 0.0;    ///< standard deviation of that interval
   LatencyPercentiles latency;       ///< receive -> reply sent, on the host
 };
 
