@@ -1,12 +1,17 @@
 #include "cellbench/sim_krc/rsi_sender.hpp"
 
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/socket.h>
+#include <time.h>
 
 #include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
 #include <charconv>
 #include <condition_variable>
+#include <cstdio>
 #include <cstring>
 #include <mutex>
 #include <pugixml.hpp>
@@ -208,7 +213,8 @@ struct RsiSender::Impl {
   }
 
   // Checks a reply; returns true if it is the on-time answer to `expected_ipoc`.
-  bool accept_reply(std::size_t n, std::uint64_t expected_ipoc, bool& stop_edge) {
+  bool accept_reply(std::size_t n, std::uint64_t expected_ipoc, bool& stop_edge,
+                    std::uint64_t& reply_ipoc) {
     pugi::xml_document doc;
     if (!doc.load_buffer(rx.data(), n)) {
       std::lock_guard lk(mu);
@@ -226,6 +232,7 @@ struct RsiSender::Impl {
       ++counters.malformed;
       return false;
     }
+    reply_ipoc = ipoc;
     if (config.ethernet.sentype != sen.attribute("Type").value()) {
       std::lock_guard lk(mu);
       ++counters.wrong_type;
@@ -275,6 +282,34 @@ struct RsiSender::Impl {
     }
   }
 
+  static std::int64_t realtime_ns() {
+    timespec ts{};
+    ::clock_gettime(CLOCK_REALTIME, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+  }
+
+  // One datagram without blocking, with its kernel arrival time; -1 when none is queued.
+  ssize_t receive(int fd, std::int64_t& arrival_rt) {
+    iovec iov{rx.data(), rx.size()};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(fd, &msg, MSG_DONTWAIT);
+    if (n < 0) return -1;
+    arrival_rt = realtime_ns();
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+        timespec ts{};
+        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+        arrival_rt = static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+      }
+    }
+    return n;
+  }
+
   void finish(RsiSenderState s, std::string msg) {
     std::lock_guard lk(mu);
     state = s;
@@ -294,6 +329,8 @@ struct RsiSender::Impl {
     std::uint64_t late_total = 0;
     bool replied = false;
     bool stop_edge = false;
+    std::uint64_t prev_ipoc = 0;
+    std::int64_t prev_sent_rt = 0;
     boost::system::error_code ec;
     if (config.empty_first_frame) {
       socket.send_to(asio::buffer("<Rob Type=\"KUKA\"></Rob>", 23), target, 0, ec);
@@ -333,8 +370,15 @@ struct RsiSender::Impl {
       }
       const RsiRobotSample s = sample(clock.to_sim_s(tick));
       build(ipoc, delay, s);
-      socket.send_to(asio::buffer(datagram), target, 0, ec);
+      // Timestamps just before the send: a responder of higher priority may answer before
+      // send_to returns.
       const Steady::time_point t_sent = Steady::now();
+      const std::int64_t sent_rt = realtime_ns();
+      socket.send_to(asio::buffer(datagram), target, 0, ec);
+      if (t_sent - tick > period / 2) {
+        std::lock_guard lk(mu);
+        ++counters.overruns;
+      }
       {
         std::lock_guard lk(mu);
         ++counters.sent;
@@ -342,25 +386,47 @@ struct RsiSender::Impl {
       }
       replied = false;
       const Steady::time_point next_tick = tick + period;
+      const std::int64_t next_tick_rt =
+          sent_rt +
+          std::chrono::duration_cast<std::chrono::nanoseconds>(next_tick - t_sent).count();
+      // Replies are judged by their kernel arrival time (SO_TIMESTAMPNS), so that this thread's
+      // own wake-up delay neither makes an on-time reply late nor shows up as reply latency.
+      const auto drain = [&] {
+        for (;;) {
+          std::int64_t arrival_rt = 0;
+          const ssize_t n = receive(fd, arrival_rt);
+          if (n < 0) return;
+          if (config.ethernet.only_send) continue;
+          std::uint64_t reply_ipoc = 0;
+          const bool match = accept_reply(static_cast<std::size_t>(n), ipoc, stop_edge, reply_ipoc);
+          if (match && !replied) {
+            latency.record(static_cast<double>(arrival_rt - sent_rt) * 1e-3);
+            if (arrival_rt <= next_tick_rt) {
+              replied = true;
+            } else {
+              std::lock_guard lk(mu);
+              ++counters.stale;  // arrived after the tick: counts as late
+            }
+          } else if (!match && reply_ipoc == prev_ipoc && prev_sent_rt != 0) {
+            latency.record(static_cast<double>(arrival_rt - prev_sent_rt) * 1e-3);
+          }
+        }
+      };
       for (;;) {
         const auto now = Steady::now();
-        if (now >= next_tick || stop_requested.load()) break;
+        if (now >= next_tick || stop_requested.load()) {
+          drain();
+          break;
+        }
         const auto left_ns =
             std::chrono::duration_cast<std::chrono::nanoseconds>(next_tick - now).count();
         timespec ts{static_cast<time_t>(left_ns / 1000000000),
                     static_cast<long>(left_ns % 1000000000)};
         pollfd pfd{fd, POLLIN, 0};
-        if (::ppoll(&pfd, 1, &ts, nullptr) <= 0) continue;
-        udp::endpoint from;
-        const std::size_t n = socket.receive_from(asio::buffer(rx), from, 0, ec);
-        if (ec) continue;
-        const auto t_rx = Steady::now();
-        if (config.ethernet.only_send) continue;
-        if (!replied && accept_reply(n, ipoc, stop_edge)) {
-          replied = true;
-          latency.record(std::chrono::duration<double, std::micro>(t_rx - t_sent).count());
-        }
+        if (::ppoll(&pfd, 1, &ts, nullptr) > 0) drain();
       }
+      prev_ipoc = replied ? 0 : ipoc;  // a late reply to this IPOC still shows its latency
+      prev_sent_rt = sent_rt;
       ipoc += static_cast<std::uint64_t>(config.cycle_ms);
     }
     finish(RsiSenderState::kStopped, "RSI_OFF");
@@ -384,12 +450,21 @@ void RsiSender::start() {
   m.socket.open(addr.is_v6() ? udp::v6() : udp::v4());
   m.socket.bind(udp::endpoint(addr.is_v6() ? udp::v6() : udp::v4(), 0));  // ephemeral port
   m.socket.non_blocking(true);
+  const int on = 1;
+  ::setsockopt(m.socket.native_handle(), SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
   {
     std::lock_guard lk(m.mu);
     m.state = RsiSenderState::kRunning;
   }
   m.stop_requested.store(false);
   m.thread = std::thread([&m] { m.run(); });
+  if (m.config.realtime) {
+    sched_param sp{};
+    sp.sched_priority = 80;
+    if (::pthread_setschedparam(m.thread.native_handle(), SCHED_FIFO, &sp) != 0) {
+      std::fprintf(stderr, "sim RSI sender: SCHED_FIFO not permitted, running SCHED_OTHER\n");
+    }
+  }
 }
 
 void RsiSender::stop() {

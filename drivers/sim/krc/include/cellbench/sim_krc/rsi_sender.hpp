@@ -31,6 +31,7 @@ struct RsiSenderConfig {
   std::uint64_t first_ipoc = 3393226;  ///< any controller-owned start value
   bool empty_first_frame = false;      ///< RSI <= 2.3 sends one empty <Rob> first
   bool tech_double_space = true;       ///< reproduce the capture's double space in <Tech>
+  bool realtime = false;               ///< try SCHED_FIFO 80 for the cycle thread (benchmarks)
 };
 
 /// Why the sender ended (or kRunning).
@@ -45,6 +46,7 @@ struct RsiSenderCounters {
   std::uint64_t wrong_type = 0;  ///< <Sen Type> != SENTYPE
   std::uint64_t max_delay = 0;   ///< largest Delay value sent
   std::uint64_t clamped = 0;     ///< corrections clipped at correction_limit
+  std::uint64_t overruns = 0;    ///< cycles this simulator itself sent > half a cycle late
 };
 
 /// The RSI side of the simulated KRC: a fixed-rate clock (cycle_ms of simulated time) that sends
@@ -71,7 +73,8 @@ class RsiSender {
   /// Human-readable end reason, e.g. the KSS29002 RSITimeout message.
   std::string message() const;
   RsiSenderCounters counters() const;
-  /// Reply latency seen by the controller: datagram sent -> matching reply received.
+  /// Reply latency seen by the controller: datagram sent -> kernel arrival time of the matching
+  /// reply (SO_TIMESTAMPNS), late replies included.
   kuka::LatencyPercentiles reply_latency() const;
   std::uint64_t last_ipoc() const;
   /// Current axis (A1..A6) and Cartesian (X..C) corrections after clamping and HOLDON.
