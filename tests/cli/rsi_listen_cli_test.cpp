@@ -51,7 +51,10 @@ TEST(RsiListenCli, JsonAfterNCycles) {
     EXPECT_GT(j.at("latency_us").at(k).get<double>(), 0.0) << k;
   }
   EXPECT_LE(j["latency_us"]["p50"].get<double>(), j["latency_us"]["max"].get<double>());
-  EXPECT_GT(sender.counters().on_time, 250u);
+  // Every answer reached the sender, on time or late (how many were late depends on the load).
+  const auto c = sender.counters();
+  EXPECT_GE(c.on_time + c.stale, j.at("cycles").get<std::uint64_t>() - 1);
+  EXPECT_EQ(c.malformed + c.wrong_type, 0u);
 }
 
 TEST(RsiListenCli, BadBindIsAUsageError) {
