@@ -82,7 +82,9 @@ TEST(RsiLoopback, EchoesEveryIpocUnchanged) {
   }
   const auto s = link.stats();
   // Loopback UDP does not drop; a gap can only come from this thread not draining the ring.
-  if (s.ring_overflow == 0) EXPECT_EQ(steps_of_4, ipocs.size() - 1);
+  if (s.ring_overflow == 0) {
+    EXPECT_EQ(steps_of_4, ipocs.size() - 1);
+  }
   const auto c = sender.counters();
   EXPECT_EQ(c.malformed, 0u);
   EXPECT_EQ(c.wrong_type, 0u);
