@@ -15,11 +15,14 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -168,6 +171,83 @@ void BM_RsiReplyLatency(benchmark::State& state) {
 BENCHMARK(BM_RsiReplyLatency)
     ->ArgsProduct({{1000}, {100000}, {0, 1}, {0, 1, 2}})
     ->ArgsProduct({{4000}, {100000}, {0, 1}, {0, 1, 2}})
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
+
+// The fair comparison: blocks of 5000 cycles, RsiLink / C responder / RsiLink FIFO in turn, so
+// all three see the same background load; histograms are merged per responder.
+void BM_RsiInterleaved(benchmark::State& state) {
+  const auto cycle_real_us = state.range(0);
+  auto per_responder = static_cast<std::uint64_t>(state.range(1));
+  if (const char* e = std::getenv("CELLBENCH_RSI_BENCH_CYCLES")) {
+    per_responder = std::strtoull(e, nullptr, 10);
+  }
+  const bool load = state.range(2) == 1;
+  constexpr std::uint64_t kBlock = 5000;
+  const char* names[3] = {"link", "c", "fifo"};
+  for (auto _ : state) {
+    kuka::LatencyHistogram hist[3];
+    std::uint64_t sent[3] = {}, late[3] = {}, overruns[3] = {};
+    Load busy(load);
+    for (std::uint64_t done = 0; done < per_responder; done += kBlock) {
+      for (int r = 0; r < 3; ++r) {
+        std::unique_ptr<kuka::RsiLink> link;
+        std::unique_ptr<CResponder> responder;
+        std::uint16_t port = 0;
+        if (r == 1) {
+          responder = std::make_unique<CResponder>();
+          port = responder->port();
+        } else {
+          kuka::RsiLinkConfig lc;
+          lc.bind_host = "127.0.0.1";
+          lc.bind_port = 0;
+          lc.realtime = r == 2;
+          link = std::make_unique<kuka::RsiLink>(lc);
+          link->start();
+          port = link->local_port();
+        }
+        sim_krc::RsiSenderConfig sc;
+        sc.ethernet = sim_krc::RsiEthernetConfig::cellbench_default();
+        sc.ethernet.port = port;
+        sc.timeout_cycles = 1 << 30;
+        sc.realtime = true;
+        const sim_krc::SimClock clock(4000.0 / static_cast<double>(cycle_real_us));
+        sim_krc::RsiSender sender(sc, clock, [](double) { return sim_krc::RsiRobotSample{}; });
+        sender.start();
+        kuka::RsiState st;
+        while (sender.counters().sent < std::min(kBlock, per_responder - done)) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(10));
+          while (link && link->try_pop(st)) {
+          }
+        }
+        sender.stop();
+        const auto c = sender.counters();
+        hist[r].merge(sender.reply_histogram());
+        sent[r] += c.sent;
+        late[r] += c.late;
+        overruns[r] += c.overruns;
+      }
+    }
+    for (int r = 0; r < 3; ++r) {
+      const auto p = hist[r].percentiles();
+      const std::string n = names[r];
+      state.counters[n + "_cycles"] = static_cast<double>(sent[r]);
+      state.counters[n + "_late"] = static_cast<double>(late[r]);
+      state.counters[n + "_overruns"] = static_cast<double>(overruns[r]);
+      state.counters[n + "_p50"] = p.p50_us;
+      state.counters[n + "_p99"] = p.p99_us;
+      state.counters[n + "_p999"] = p.p999_us;
+      state.counters[n + "_max"] = p.max_us;
+    }
+  }
+  state.SetLabel(std::string("interleaved") + (load ? " +load" : "") +
+                 (cycle_real_us == 1000 ? " 1ms" : " 4ms"));
+}
+
+BENCHMARK(BM_RsiInterleaved)
+    ->ArgsProduct({{1000}, {100000}, {0, 1}})
+    ->ArgsProduct({{4000}, {100000}, {0, 1}})
     ->Iterations(1)
     ->UseRealTime()
     ->Unit(benchmark::kSecond);

@@ -59,6 +59,19 @@ LatencyPercentiles LatencyHistogram::percentiles() const {
   return p;
 }
 
+void LatencyHistogram::merge(const LatencyHistogram& other) noexcept {
+  for (std::size_t k = 0; k < kBins; ++k) {
+    auto& b = (*bins_)[k];
+    b.store(b.load(std::memory_order_relaxed) + (*other.bins_)[k].load(std::memory_order_relaxed),
+            std::memory_order_relaxed);
+  }
+  count_.store(
+      count_.load(std::memory_order_relaxed) + other.count_.load(std::memory_order_relaxed),
+      std::memory_order_relaxed);
+  const double m = other.max_us_.load(std::memory_order_relaxed);
+  if (m > max_us_.load(std::memory_order_relaxed)) max_us_.store(m, std::memory_order_relaxed);
+}
+
 void LatencyHistogram::reset() noexcept {
   for (auto& b : *bins_) b.store(0, std::memory_order_relaxed);
   count_.store(0, std::memory_order_relaxed);

@@ -61,4 +61,17 @@ TEST(LatencyHistogram, Percentiles) {
   EXPECT_EQ(h.percentiles().count, 0u);
 }
 
+TEST(LatencyHistogram, MergeAddsCountsAndKeepsTheMax) {
+  LatencyHistogram a, b;
+  for (int i = 0; i < 101; ++i) a.record(10.0);
+  for (int i = 0; i < 100; ++i) b.record(30.0);
+  b.record(77.0);
+  a.merge(b);
+  const auto p = a.percentiles();
+  EXPECT_EQ(p.count, 202u);
+  EXPECT_NEAR(p.p50_us, 10.5, 1e-9);
+  EXPECT_NEAR(p.p99_us, 30.5, 1e-9);
+  EXPECT_DOUBLE_EQ(p.max_us, 77.0);
+}
+
 }  // namespace

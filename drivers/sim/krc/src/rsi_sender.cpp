@@ -488,6 +488,7 @@ RsiSenderCounters RsiSender::counters() const {
   return impl_->counters;
 }
 kuka::LatencyPercentiles RsiSender::reply_latency() const { return impl_->latency.percentiles(); }
+const kuka::LatencyHistogram& RsiSender::reply_histogram() const { return impl_->latency; }
 std::uint64_t RsiSender::last_ipoc() const {
   std::lock_guard lk(impl_->mu);
   return impl_->last_ipoc;

@@ -28,6 +28,8 @@ class LatencyHistogram {
   void record(double latency_us) noexcept;
   LatencyPercentiles percentiles() const;
   void reset() noexcept;
+  /// Adds `other`'s counts (call when `other`'s writer has stopped).
+  void merge(const LatencyHistogram& other) noexcept;
 
  private:
   std::unique_ptr<std::array<std::atomic<std::uint32_t>, kBins>> bins_;

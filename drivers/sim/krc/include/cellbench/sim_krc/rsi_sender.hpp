@@ -76,6 +76,8 @@ class RsiSender {
   /// Reply latency seen by the controller: datagram sent -> kernel arrival time of the matching
   /// reply (SO_TIMESTAMPNS), late replies included.
   kuka::LatencyPercentiles reply_latency() const;
+  /// The histogram behind reply_latency() (merge it only after stop()).
+  const kuka::LatencyHistogram& reply_histogram() const;
   std::uint64_t last_ipoc() const;
   /// Current axis (A1..A6) and Cartesian (X..C) corrections after clamping and HOLDON.
   std::array<double, 6> axis_correction() const;
