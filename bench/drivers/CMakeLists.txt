@@ -7,3 +7,7 @@ add_executable(bench_tracker_link tracker_link_bench.cpp)
 target_link_libraries(bench_tracker_link PRIVATE cellbench::options cellbench::tracker
                                                  cellbench::sim_tracker benchmark::benchmark
                                                  benchmark::benchmark_main)
+
+add_executable(bench_rsi_latency rsi_latency_bench.cpp)
+target_link_libraries(bench_rsi_latency PRIVATE cellbench::options cellbench::kuka cellbench::sim_krc
+                                                benchmark::benchmark)

@@ -1,7 +1,8 @@
-// cellbench-sim: the simulated devices of a test cell, one subcommand each (registered below,
-// one line per device; each lives in its own <device>_command.cpp).
+// cellbench-sim: the simulated devices of a test cell behind real sockets, one subcommand each
+// (registered below, one line per device; each lives in its own <device>_command.cpp).
 #include <CLI/CLI.hpp>
 
+#include "krc_command.hpp"
 #include "tracker_command.hpp"
 
 int main(int argc, char** argv) {
@@ -10,10 +11,13 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int status = 0;
   cellbench::sim::add_tracker_command(app, status);
+  cellbench::sim::add_krc_command(app);
   try {
-    app.parse(argc, argv);
+    app.parse(argc, argv);  // the chosen device runs in its subcommand's callback
+  } catch (const CLI::RuntimeError& e) {
+    return e.get_exit_code();  // a device failed to start (65) or ended with an error
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return app.exit(e) == 0 ? 0 : 2;  // usage errors: 2, as the cellbench CLI
   }
   return status;
 }
