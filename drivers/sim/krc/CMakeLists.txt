@@ -7,4 +7,4 @@ file(GLOB SIM_KRC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cp
 cellbench_add_library(sim_krc
   SOURCES ${SIM_KRC_SOURCES}
   PUBLIC_DEPS cellbench::kuka
-  PRIVATE_DEPS Boost::headers pugixml::pugixml Eigen3::Eigen Threads::Threads)
+  PRIVATE_DEPS cellbench::calib Boost::headers pugixml::pugixml Eigen3::Eigen Threads::Threads)
