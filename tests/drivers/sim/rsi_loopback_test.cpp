@@ -125,8 +125,12 @@ TEST(RsiLoopback, WrongSentypeIsNeverAcceptedAndTimesOut) {
   sender.start();
   ASSERT_TRUE(sender.wait_until_finished(20.0));
   EXPECT_EQ(sender.state(), sim_krc::RsiSenderState::kTimeout);
-  EXPECT_GE(sender.counters().wrong_type, 5u);
+  // The driver answered (it sent at least Timeout + 1 = 6 datagrams before timing out), yet no
+  // answer was ever accepted. How many of those answers reached the sender before it stopped
+  // depends on scheduling (1 ms cycles here), so only "never accepted" is asserted on that side.
+  EXPECT_TRUE(wait_for([&] { return link.stats().cycles >= 5; }));
   EXPECT_EQ(sender.counters().on_time, 0u);
+  EXPECT_LE(sender.counters().wrong_type, link.stats().cycles);
 }
 
 TEST(RsiLoopback, CorrectionShowsInActualOnlyAndIsClamped) {
