@@ -204,20 +204,29 @@ class EkiMotionIdeal : public EkiMotion {
 
 TEST_F(EkiMotionIdeal, BlendedCornerIsRounded) {
   const auto start = sim_->snapshot().r_sol;
-  kuka::MoveCommand a;
-  a.type = kuka::MotionType::kLin;
-  a.target = start;
+  // A slow lead-in (10 s simulated = 1 s real) so that both corner moves are queued in the
+  // controller before the blended one starts, however loaded the machine: a KRC, too, can only
+  // blend into a motion its advance run already knows.
+  kuka::MoveCommand lead;
+  lead.type = kuka::MotionType::kLin;
+  lead.target = start;
+  lead.target.y_mm -= 100;
+  lead.velocity = 10;
+  lead.acceleration = 2000;
+  lead.blend_mm = 0;
+  lead.tool = 0;
+  kuka::MoveCommand a = lead;
   a.target.x_mm += 100;
   a.velocity = 200;
-  a.acceleration = 2000;
   a.blend_mm = 20;
-  a.tool = 0;
   kuka::MoveCommand b = a;
   b.target.y_mm += 100;
   b.blend_mm = 0;
   const double t_begin = sim_->snapshot().t_sim_s;
+  auto flead = client_->move(lead);
   auto fa = client_->move(a);
   auto fb = client_->move(b);
+  EXPECT_EQ(get(flead).outcome, MotionResult::kReached);
   const auto ra = get(fa);
   EXPECT_EQ(ra.outcome, MotionResult::kReached);
   EXPECT_EQ(ra.text, "approximated");

@@ -85,7 +85,9 @@ TEST_P(TrackerSimLink, SampleCarriesBothTimeBases) {
 
 TEST_P(TrackerSimLink, NaturalFrameCounterWrapIsUnwrapped) {
   auto sc = default_sim_config();
-  sc.frame_start = 0xFFFFFFFFU - 60;  // wraps about 0.25 s after start at 250 Hz
+  // The counter runs from the simulator's start, so the wrap must come after the driver's session
+  // set-up (break, INIT, COMM, tool set-up, TSTART) even on a loaded machine: 4 s at 250 Hz.
+  sc.frame_start = 0xFFFFFFFFU - 1000;
   start(sc, fast_link_config());
   ASSERT_TRUE(wait_for([&] {
     checker_.drain(link_->samples());
