@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cellbench/test/run_process.hpp"
+#include "cellbench/test/temp_dir.hpp"
 
 namespace {
 
@@ -15,21 +16,11 @@ using cellbench::test::run_process;
 
 class CalibBaseCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("cellbench_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
   std::string write(const std::string& name, const std::string& text) {
-    const auto path = dir_ / name;
-    std::ofstream(path) << text;
-    return path.string();
+    return tmp_.write(name, text);
   }
 
-  std::filesystem::path dir_;
+  cellbench::test::TempDir tmp_{"cli"};
 };
 
 const std::string kTable2 = std::string(CELLBENCH_TEST_DATA_DIR) + "/seed_table2_pairs.csv";

@@ -14,6 +14,7 @@
 
 #include "cellbench/calib/kuka_abc.hpp"
 #include "cellbench/test/run_process.hpp"
+#include "cellbench/test/temp_dir.hpp"
 
 namespace {
 
@@ -67,23 +68,15 @@ std::string base_json(const Eigen::Isometry3d& T) {
 class CalibToolJointCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("cellbench_cli_tj_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
     cell_.T_tracker_robot.linear() =
         Eigen::Quaterniond(0.3, -0.5, 0.7, 0.1).normalized().toRotationMatrix();
     cell_.T_tracker_robot.translation() = Eigen::Vector3d(1200, -400, 2000);
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
   std::string write(const std::string& name, const std::string& text) {
-    const auto path = dir_ / name;
-    std::ofstream(path) << text;
-    return path.string();
+    return tmp_.write(name, text);
   }
 
-  std::filesystem::path dir_;
+  cellbench::test::TempDir tmp_{"cli_tj"};
   Cell cell_;
 };
 
