@@ -15,24 +15,6 @@
 namespace cellbench::sim {
 namespace {
 
-struct KrcOptions {
-  std::string rsi_target = "127.0.0.1:49152";
-  std::string rsi_config;
-  std::string sentype;
-  int cycle_ms = 4;
-  int rsi_timeout = 100;
-  int precision = 4;
-  bool no_rsi = false;
-  bool rsi_restart = false;
-  std::string eki_bind = "127.0.0.1";
-  int eki_port = 54600;
-  bool no_eki = false;
-  double time_scale = 1.0;
-  std::uint64_t seed = 1;
-  bool ideal = false;
-  double duration_s = 0.0;
-};
-
 void split_host_port(const std::string& s, std::string& host, std::uint16_t& port) {
   const auto colon = s.rfind(':');
   if (colon == std::string::npos) throw CLI::ValidationError("--rsi-target", "expected HOST:PORT");
@@ -42,7 +24,9 @@ void split_host_port(const std::string& s, std::string& host, std::uint16_t& por
   port = static_cast<std::uint16_t>(p);
 }
 
-int run(const KrcOptions& o) {
+}  // namespace
+
+sim_krc::SimKrcConfig make_krc_config(const KrcOptions& o) {
   sim_krc::SimKrcConfig cfg;
   cfg.time_scale = o.time_scale;
   cfg.rsi_enabled = !o.no_rsi;
@@ -59,6 +43,13 @@ int run(const KrcOptions& o) {
   cfg.rsi.cycle_ms = o.cycle_ms;
   cfg.rsi.timeout_cycles = o.rsi_timeout;
   cfg.rsi.precision = o.precision;
+  return cfg;
+}
+
+namespace {
+
+int run(const KrcOptions& o) {
+  const sim_krc::SimKrcConfig cfg = make_krc_config(o);
 
   // Signals are taken synchronously (sigtimedwait) so that no handler or global flag is needed.
   sigset_t sigs;
@@ -112,40 +103,43 @@ int run(const KrcOptions& o) {
 
 }  // namespace
 
+void add_krc_options(CLI::App& cmd, KrcOptions& o) {
+  cmd.add_option("--rsi-target", o.rsi_target, "where RSI sends (the PC), HOST:PORT")
+      ->capture_default_str();
+  cmd.add_option("--rsi-config", o.rsi_config,
+                 "RSI_EthernetConfig.xml for SEND/RECEIVE (default: the shipped cellbench one)")
+      ->check(CLI::ExistingFile);
+  cmd.add_option("--sentype", o.sentype, "override SENTYPE");
+  cmd.add_option("--cycle-ms", o.cycle_ms, "RSI cycle: 4 (#IPO_FAST) or 12 (#IPO)")
+      ->check(CLI::IsMember({4, 12, 1}))
+      ->capture_default_str();
+  cmd.add_option("--rsi-timeout", o.rsi_timeout, "ETHERNET Timeout in late cycles")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  cmd.add_option("--precision", o.precision, "ETHERNET Precision (decimals)")
+      ->check(CLI::Range(1, 32))
+      ->capture_default_str();
+  cmd.add_flag("--no-rsi", o.no_rsi, "do not start RSI");
+  cmd.add_flag("--rsi-restart", o.rsi_restart, "restart RSI after an RSITimeout");
+  cmd.add_option("--eki-bind", o.eki_bind, "EKI server address")->capture_default_str();
+  cmd.add_option("--eki-port", o.eki_port, "EKI server port (0: ephemeral)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  cmd.add_flag("--no-eki", o.no_eki, "do not start the EKI server");
+  cmd.add_option("--time-scale", o.time_scale, "simulated seconds per real second")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd.add_option("--seed", o.seed, "seed of the imperfections")->capture_default_str();
+  cmd.add_flag("--ideal", o.ideal, "no imperfections (truth = reported)");
+  cmd.add_option("--duration", o.duration_s, "run for this many real seconds (0: until Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
+}
+
 void add_krc_command(CLI::App& app) {
   auto opts = std::make_shared<KrcOptions>();
   CLI::App* sub = app.add_subcommand(
       "krc", "simulated KUKA KRC4: RSI state stream (UDP) and EKI motion server (TCP)");
-  sub->add_option("--rsi-target", opts->rsi_target, "where RSI sends (the PC), HOST:PORT")
-      ->capture_default_str();
-  sub->add_option("--rsi-config", opts->rsi_config,
-                  "RSI_EthernetConfig.xml for SEND/RECEIVE (default: the shipped cellbench one)")
-      ->check(CLI::ExistingFile);
-  sub->add_option("--sentype", opts->sentype, "override SENTYPE");
-  sub->add_option("--cycle-ms", opts->cycle_ms, "RSI cycle: 4 (#IPO_FAST) or 12 (#IPO)")
-      ->check(CLI::IsMember({4, 12, 1}))
-      ->capture_default_str();
-  sub->add_option("--rsi-timeout", opts->rsi_timeout, "ETHERNET Timeout in late cycles")
-      ->check(CLI::Range(0, 1000000))
-      ->capture_default_str();
-  sub->add_option("--precision", opts->precision, "ETHERNET Precision (decimals)")
-      ->check(CLI::Range(1, 32))
-      ->capture_default_str();
-  sub->add_flag("--no-rsi", opts->no_rsi, "do not start RSI");
-  sub->add_flag("--rsi-restart", opts->rsi_restart, "restart RSI after an RSITimeout");
-  sub->add_option("--eki-bind", opts->eki_bind, "EKI server address")->capture_default_str();
-  sub->add_option("--eki-port", opts->eki_port, "EKI server port (0: ephemeral)")
-      ->check(CLI::Range(0, 65535))
-      ->capture_default_str();
-  sub->add_flag("--no-eki", opts->no_eki, "do not start the EKI server");
-  sub->add_option("--time-scale", opts->time_scale, "simulated seconds per real second")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  sub->add_option("--seed", opts->seed, "seed of the imperfections")->capture_default_str();
-  sub->add_flag("--ideal", opts->ideal, "no imperfections (truth = reported)");
-  sub->add_option("--duration", opts->duration_s,
-                  "run for this many real seconds (0: until Ctrl-C)")
-      ->check(CLI::NonNegativeNumber);
+  add_krc_options(*sub, *opts);
   sub->callback([opts] {
     int code = 0;
     try {

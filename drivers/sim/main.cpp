@@ -2,6 +2,7 @@
 // (registered below, one line per device; each lives in its own <device>_command.cpp).
 #include <CLI/CLI.hpp>
 
+#include "cell_command.hpp"
 #include "krc_command.hpp"
 #include "tracker_command.hpp"
 
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   int status = 0;
   cellbench::sim::add_tracker_command(app, status);
   cellbench::sim::add_krc_command(app);
+  cellbench::sim::add_cell_command(app);
   try {
     app.parse(argc, argv);  // the chosen device runs in its subcommand's callback
   } catch (const CLI::RuntimeError& e) {

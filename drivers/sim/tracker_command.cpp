@@ -24,25 +24,6 @@ namespace {
 
 using sim_tracker::SimFault;
 
-struct TrackerOptions {
-  std::uint16_t tcp_port = 8765;
-  bool pty = false;
-  std::string pty_link;
-  std::uint64_t seed = 1;
-  double noise_mm = 0.01;
-  double rate_hz = 60.0;
-  double latency_ms = 0.0;
-  std::uint32_t frame_start = 0;
-  std::vector<double> base{0, 0, -2000, 1, 0, 0, 0};
-  std::vector<double> target{0, 0, 50};
-  std::vector<double> circle{500, 0, 800, 100, 10};
-  bool reference = false;
-  std::vector<double> occlusion;  // period, duration
-  int strays = 0;
-  std::vector<std::string> faults;
-  double duration_s = 0.0;
-};
-
 struct ScheduledFault {
   double at_s;
   SimFault fault;
@@ -88,10 +69,9 @@ sim_tracker::Pose pose_from(const std::vector<double>& v) {
   return p;
 }
 
-int run_tracker(const TrackerOptions& o) {
-  std::vector<ScheduledFault> faults;
-  for (const auto& s : o.faults) faults.push_back(parse_fault(s));
+}  // namespace
 
+sim_tracker::SimTrackerConfig make_tracker_config(const TrackerOptions& o) {
   sim_tracker::SimTrackerConfig cfg;
   cfg.seed = o.seed;
   cfg.noise_mm = o.noise_mm;
@@ -119,6 +99,42 @@ int run_tracker(const TrackerOptions& o) {
     // Alternate inside and outside the volume so the 0x0800 rule is visible.
     cfg.strays_mm.push_back({100.0 * i, -50.0, i % 2 == 0 ? -1500.0 : -200.0});
   }
+  return cfg;
+}
+
+bool publish_tracker_link(const sim_tracker::TrackerSimServer& server, const TrackerOptions& o,
+                          const std::string& program) {
+  if (o.pty) {
+    if (!o.pty_link.empty()) {
+      std::error_code ec;
+      std::filesystem::remove(o.pty_link, ec);
+      std::filesystem::create_symlink(server.pty_path(), o.pty_link, ec);
+      if (ec) {
+        std::cerr << program << ": cannot link " << o.pty_link << ": " << ec.message() << "\n";
+        return false;
+      }
+    }
+    std::cout << "tracker sim on pty " << server.pty_path() << std::endl;
+  } else {
+    std::cout << "tracker sim listening on tcp 127.0.0.1:" << server.tcp_port() << std::endl;
+  }
+
+  return true;
+}
+
+void unpublish_tracker_link(const TrackerOptions& o) {
+  if (!o.pty_link.empty()) {
+    std::error_code ec;
+    std::filesystem::remove(o.pty_link, ec);
+  }
+}
+
+namespace {
+
+int run_tracker(const TrackerOptions& o) {
+  std::vector<ScheduledFault> faults;
+  for (const auto& s : o.faults) faults.push_back(parse_fault(s));
+  const sim_tracker::SimTrackerConfig cfg = make_tracker_config(o);
   std::shared_ptr<const sim_tracker::TruthSource> truth = sim_tracker::ScriptedTrajectory::circle(
       {o.circle[0], o.circle[1], o.circle[2]}, o.circle[3], o.circle[4]);
 
@@ -139,22 +155,7 @@ int run_tracker(const TrackerOptions& o) {
     std::cerr << "cellbench-sim tracker: " << e.what() << "\n";
     return 1;
   }
-  if (o.pty) {
-    if (!o.pty_link.empty()) {
-      std::error_code ec;
-      std::filesystem::remove(o.pty_link, ec);
-      std::filesystem::create_symlink(server.pty_path(), o.pty_link, ec);
-      if (ec) {
-        std::cerr << "cellbench-sim tracker: cannot link " << o.pty_link << ": " << ec.message()
-                  << "\n";
-        return 1;
-      }
-    }
-    std::cout << "tracker sim on pty " << server.pty_path() << std::endl;
-  } else {
-    std::cout << "tracker sim listening on tcp 127.0.0.1:" << server.tcp_port() << std::endl;
-  }
-
+  if (!publish_tracker_link(server, o, "cellbench-sim tracker")) return 1;
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t next_fault = 0;
   std::sort(faults.begin(), faults.end(),
@@ -169,10 +170,7 @@ int run_tracker(const TrackerOptions& o) {
     if (sig == SIGINT || sig == SIGTERM) break;
   }
   server.stop();
-  if (!o.pty_link.empty()) {
-    std::error_code ec;
-    std::filesystem::remove(o.pty_link, ec);
-  }
+  unpublish_tracker_link(o);
   const auto c = server.counters();
   std::cout << "tracker sim: " << c.commands << " commands, " << c.tracking_replies
             << " tracking replies, " << c.breaks << " breaks, " << c.errors_sent << " errors sent"
@@ -182,37 +180,41 @@ int run_tracker(const TrackerOptions& o) {
 
 }  // namespace
 
+void add_tracker_device_options(CLI::App& cmd, TrackerOptions& o) {
+  cmd.add_option("--tcp-port", o.tcp_port, "TCP port on 127.0.0.1 (0: ephemeral)")
+      ->capture_default_str();
+  cmd.add_flag("--pty", o.pty, "Serve on a pseudo-terminal instead of TCP");
+  cmd.add_option("--pty-link", o.pty_link, "With --pty: create this symlink to the pty");
+  cmd.add_option("--noise-mm", o.noise_mm, "Position noise sigma per axis (mm)")
+      ->capture_default_str();
+  cmd.add_option("--rate-hz", o.rate_hz, "Frame rate (Hz)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd.add_option("--latency-ms", o.latency_ms, "Reply latency of TX/BX (ms)")
+      ->capture_default_str();
+  cmd.add_option("--frame-start", o.frame_start, "Frame counter at start")->capture_default_str();
+  cmd.add_option("--base", o.base, "T_tracker_robot: x,y,z[,qw,qx,qy,qz] (mm)")
+      ->delimiter(',')
+      ->expected(3, 7);
+  cmd.add_option("--target", o.target, "Target offset on the TCP: x,y,z (mm)")
+      ->delimiter(',')
+      ->expected(3);
+  cmd.add_flag("--reference", o.reference, "Add a static reference tool, handle 0B");
+  cmd.add_option("--occlusion", o.occlusion, "Occlude the robot target: period_s,duration_s")
+      ->delimiter(',')
+      ->expected(2);
+  cmd.add_option("--strays", o.strays, "Passive stray markers (every second one out of volume)");
+}
+
 void add_tracker_command(CLI::App& app, int& status) {
   auto o = std::make_shared<TrackerOptions>();
   CLI::App* cmd =
       app.add_subcommand("tracker", "Simulated NDI tracker (Combined API TX/BX) over TCP or a pty");
-  cmd->add_option("--tcp-port", o->tcp_port, "TCP port on 127.0.0.1 (0: ephemeral)")
-      ->capture_default_str();
-  cmd->add_flag("--pty", o->pty, "Serve on a pseudo-terminal instead of TCP");
-  cmd->add_option("--pty-link", o->pty_link, "With --pty: create this symlink to the pty");
+  add_tracker_device_options(*cmd, *o);
   cmd->add_option("--seed", o->seed, "Noise seed")->capture_default_str();
-  cmd->add_option("--noise-mm", o->noise_mm, "Position noise sigma per axis (mm)")
-      ->capture_default_str();
-  cmd->add_option("--rate-hz", o->rate_hz, "Frame rate (Hz)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--latency-ms", o->latency_ms, "Reply latency of TX/BX (ms)")
-      ->capture_default_str();
-  cmd->add_option("--frame-start", o->frame_start, "Frame counter at start")->capture_default_str();
-  cmd->add_option("--base", o->base, "T_tracker_robot: x,y,z[,qw,qx,qy,qz] (mm)")
-      ->delimiter(',')
-      ->expected(3, 7);
-  cmd->add_option("--target", o->target, "Target offset on the TCP: x,y,z (mm)")
-      ->delimiter(',')
-      ->expected(3);
   cmd->add_option("--circle", o->circle, "TCP circle in robot base: cx,cy,cz,radius_mm,period_s")
       ->delimiter(',')
       ->expected(5);
-  cmd->add_flag("--reference", o->reference, "Add a static reference tool, handle 0B");
-  cmd->add_option("--occlusion", o->occlusion, "Occlude the robot target: period_s,duration_s")
-      ->delimiter(',')
-      ->expected(2);
-  cmd->add_option("--strays", o->strays, "Passive stray markers (every second one out of volume)");
   cmd->add_option("--fault", o->faults,
                   "KIND[:ARG]@T_S: flip-crc:N, truncate:N, stall:SECONDS, wrap:FRAMES");
   cmd->add_option("--duration-s", o->duration_s,

@@ -29,3 +29,7 @@ cellbench_add_test(sim_cli_test
   LIBS cellbench::kuka)
 target_compile_definitions(sim_cli_test PRIVATE CELLBENCH_SIM="$<TARGET_FILE:cellbench-sim>")
 add_dependencies(sim_cli_test cellbench-sim)
+
+cellbench_add_test(sim_cell_test
+  SOURCES sim_cell_test.cpp
+  LIBS cellbench::sim_cell cellbench::kuka cellbench::tracker cellbench::calib Eigen3::Eigen)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 
 #include "cellbench/tracker/crc16.hpp"
 #include "cellbench/tracker/ndi_command.hpp"
@@ -315,18 +316,24 @@ std::string NdiDevice::tracking_reply(bool binary, std::uint16_t options, double
   for (const auto& [h, port] : ports_) {
     if (!port.enabled) continue;
     const SimTool& tool = *port.tool;
+    // A robot tool whose truth is unavailable at the frame time is reported MISSING.
+    const std::optional<Pose> T_robot_tcp =
+        tool.on_robot ? truth_->observe(t_frame) : std::optional<Pose>{};
     const Eigen::Isometry3d T =
         tool.on_robot
-            ? T_tracker_robot * to_iso(truth_->T_robot_tcp(t_frame)) * to_iso(tool.T_tcp_target)
+            ? (T_robot_tcp ? T_tracker_robot * to_iso(*T_robot_tcp) * to_iso(tool.T_tcp_target)
+                           : Eigen::Isometry3d::Identity())
             : to_iso(tool.T_tracker_target);
-    Record r{h, true, Eigen::Quaterniond(T.linear()), T.translation(), 0x31U};
+    Record r{h, !tool.on_robot || T_robot_tcp.has_value(), Eigen::Quaterniond(T.linear()),
+             T.translation(), 0x31U};
     if (tool.occlusion_period_s > 0.0) {
       const double ph = std::fmod(t_frame - tool.occlusion_phase_s + 1e9 * tool.occlusion_period_s,
                                   tool.occlusion_period_s);
       if (ph < tool.occlusion_duration_s) r.valid = false;
     }
     const std::array<double, 3> p{r.p.x(), r.p.y(), r.p.z()};
-    if (!config_.volume.contains(p)) {
+    const bool has_truth = !tool.on_robot || T_robot_tcp.has_value();
+    if (has_truth && !config_.volume.contains(p)) {
       r.port_status |= 0x40U;
       if (!all) r.valid = false;
     }

@@ -88,10 +88,14 @@ struct TrackerSimServer::Impl {
   };
   std::deque<Pending> pending;
 
-  Impl(SimTrackerConfig c, std::shared_ptr<const TruthSource> t, Link l, std::uint16_t p)
-      : link(l), port(p), device(std::move(c), std::move(t)) {}
+  TimeSource sim_clock;  // empty: host seconds since t0
+
+  Impl(SimTrackerConfig c, std::shared_ptr<const TruthSource> t, Link l, std::uint16_t p,
+       TimeSource clock)
+      : link(l), port(p), device(std::move(c), std::move(t)), sim_clock(std::move(clock)) {}
 
   [[nodiscard]] double now_s() const {
+    if (sim_clock) return sim_clock();
     return std::chrono::duration<double>(Clock::now() - t0).count();
   }
 
@@ -261,8 +265,9 @@ struct TrackerSimServer::Impl {
 
 TrackerSimServer::TrackerSimServer(SimTrackerConfig config,
                                    std::shared_ptr<const TruthSource> truth, Link link,
-                                   std::uint16_t tcp_port)
-    : impl_(std::make_unique<Impl>(std::move(config), std::move(truth), link, tcp_port)) {}
+                                   std::uint16_t tcp_port, TimeSource now_s)
+    : impl_(std::make_unique<Impl>(std::move(config), std::move(truth), link, tcp_port,
+                                   std::move(now_s))) {}
 
 TrackerSimServer::~TrackerSimServer() { stop(); }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -23,8 +24,15 @@ class TrackerSimServer {
  public:
   enum class Link : std::uint8_t { kTcp, kPty };
 
+  /// Simulation time in seconds; frame numbers, frame times and the truth queries use it.
+  using TimeSource = std::function<double()>;
+
+  /// `now_s`: the simulation clock (thread-safe, monotonic). Empty: seconds of the host's steady
+  /// clock since construction. cellbench-sim cell passes the simulated KRC's clock so that frames
+  /// run in the same (possibly time-scaled) simulated time as the robot. Reply latency and stalls
+  /// are always host (real) time.
   TrackerSimServer(SimTrackerConfig config, std::shared_ptr<const TruthSource> truth, Link link,
-                   std::uint16_t tcp_port = 0);
+                   std::uint16_t tcp_port = 0, TimeSource now_s = {});
   TrackerSimServer(const TrackerSimServer&) = delete;
   TrackerSimServer& operator=(const TrackerSimServer&) = delete;
   TrackerSimServer(TrackerSimServer&&) = delete;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 
 namespace cellbench::sim_tracker {
 
@@ -24,6 +25,9 @@ class TruthSource {
   virtual ~TruthSource() = default;
 
   [[nodiscard]] virtual Pose T_robot_tcp(double t_s) const = 0;
+  /// The pose the tracker observes at `t_s`; nullopt when the source has no truth for that time
+  /// (the simulated tracker then reports the robot's tools MISSING). Defaults to T_robot_tcp.
+  [[nodiscard]] virtual std::optional<Pose> observe(double t_s) const { return T_robot_tcp(t_s); }
 };
 
 }  // namespace cellbench::sim_tracker
