@@ -165,6 +165,13 @@ class SimCell : public ::testing::Test {
   void drain() {
     while (auto s = link_->samples().pop(std::chrono::milliseconds(0))) {
       const double t_sim_s = static_cast<double>(s->frame_raw) / kRateHz;
+      // The frame time is KRC simulated time: at most a reply's delay before the simulated time
+      // at which the driver received it (host steady clock mapped through the KRC's SimClock).
+      const double t_recv_sim_s =
+          krc_->clock().to_sim_s(Clock::time_point(std::chrono::duration_cast<Clock::duration>(
+              std::chrono::microseconds(s->t_host_recv_us))));
+      min_lag_s_ = std::min(min_lag_s_, t_recv_sim_s - t_sim_s);
+      max_lag_s_ = std::max(max_lag_s_, t_recv_sim_s - t_sim_s);
       for (const auto& tool : s->tools) {
         if (tool.handle != 0x0A) continue;
         if (tool.status != tracker::ToolStatus::kValid) {
@@ -213,6 +220,8 @@ class SimCell : public ::testing::Test {
   std::size_t missing_ = 0;
   std::size_t unverifiable_ = 0;
   double max_err_mm_ = 0.0;
+  double min_lag_s_ = std::numeric_limits<double>::infinity();
+  double max_lag_s_ = -std::numeric_limits<double>::infinity();
   std::string failure_;
 };
 
@@ -228,7 +237,7 @@ TEST_F(SimCell, TrackerSamplesAreTheKrcTrueTcpThroughTheBaseTransformWhileMoving
   cmd.type = kuka::MotionType::kPtp;
   cmd.target = sim_krc::Kr16Kinematics(sim_krc::Kr16Parameters::nominal())
                    .forward({25.0, -65.0, 90.0, 15.0, 50.0, 10.0});
-  cmd.velocity = 20;
+  cmd.velocity = 10;
   cmd.acceleration = 50;
   auto fut = eki_->move(cmd);
   bool done = false;
@@ -241,6 +250,9 @@ TEST_F(SimCell, TrackerSamplesAreTheKrcTrueTcpThroughTheBaseTransformWhileMoving
   drain();
 
   EXPECT_EQ(failure_, "") << "max error " << max_err_mm_ << " mm";
+  // Frames run on the KRC's clock (twice real time here), not on the tracker's host clock.
+  EXPECT_GE(min_lag_s_, -1e-3) << "a frame from the future";
+  EXPECT_LE(max_lag_s_, 0.3) << "frame times lag the KRC's simulated time";
   EXPECT_LE(max_err_mm_, kBoundMm);
   EXPECT_GE(checked_moving_ - moving_before, 50U) << "samples taken while the robot moved";
   EXPECT_LE(missing_, checked_ / 20) << "truth missing for more than 5% of the frames";
