@@ -8,11 +8,6 @@ namespace {
 
 using namespace cellbench::test;  // NOLINT(google-build-using-namespace)
 
-struct Case {
-  sim::TrackerSimServer::Link link;
-  bool bx;
-};
-
 class TrackerSimFault : public ::testing::TestWithParam<Case> {
  protected:
   void SetUp() override {
@@ -125,17 +120,6 @@ TEST_P(TrackerSimFault, DeadTrackerIsRetriedWithBackoffAndStopDoesNotHang) {
   EXPECT_EQ(link_->state(), trk::NdiLink::State::kStopped);
 }
 
-INSTANTIATE_TEST_SUITE_P(Links, TrackerSimFault,
-                         ::testing::Values(Case{sim::TrackerSimServer::Link::kTcp, false},
-                                           Case{sim::TrackerSimServer::Link::kTcp, true},
-                                           Case{sim::TrackerSimServer::Link::kPty, false},
-                                           Case{sim::TrackerSimServer::Link::kPty, true}),
-                         [](const auto& param_info) {
-                           return std::string(param_info.param.link ==
-                                                      sim::TrackerSimServer::Link::kTcp
-                                                  ? "Tcp"
-                                                  : "Pty") +
-                                  (param_info.param.bx ? "Bx" : "Tx");
-                         });
+INSTANTIATE_TEST_SUITE_P(Links, TrackerSimFault, all_link_cases(), link_case_name);
 
 }  // namespace

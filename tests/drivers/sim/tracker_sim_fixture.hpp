@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <string>
 #include <thread>
 
 #include "cellbench/sim_tracker/scripted_trajectory.hpp"
@@ -62,6 +63,26 @@ inline std::shared_ptr<const sim::TruthSource> hold_truth() {
   p.q = {0.0, 1.0, 0.0, 0.0};
   p.p_mm = {500.0, 0.0, 800.0};
   return sim::ScriptedTrajectory::hold(p);
+}
+
+/// One link/format combination the driver is tested over.
+struct Case {
+  sim::TrackerSimServer::Link link;
+  bool bx;
+};
+
+/// Every combination: TCP and pty, TX and BX.
+inline auto all_link_cases() {
+  return ::testing::Values(Case{sim::TrackerSimServer::Link::kTcp, false},
+                           Case{sim::TrackerSimServer::Link::kTcp, true},
+                           Case{sim::TrackerSimServer::Link::kPty, false},
+                           Case{sim::TrackerSimServer::Link::kPty, true});
+}
+
+/// Test-name suffix of a case: TcpTx, TcpBx, PtyTx, PtyBx.
+inline std::string link_case_name(const ::testing::TestParamInfo<Case>& info) {
+  return std::string(info.param.link == sim::TrackerSimServer::Link::kTcp ? "Tcp" : "Pty") +
+         (info.param.bx ? "Bx" : "Tx");
 }
 
 inline trk::NdiLinkConfig fast_link_config() {

@@ -11,11 +11,6 @@ namespace {
 
 using namespace cellbench::test;  // NOLINT(google-build-using-namespace)
 
-struct Case {
-  sim::TrackerSimServer::Link link;
-  bool bx;
-};
-
 class TrackerSimLink : public ::testing::TestWithParam<Case> {
  protected:
   void start(sim::SimTrackerConfig sc, trk::NdiLinkConfig lc) {
@@ -192,17 +187,6 @@ TEST_P(TrackerSimLink, FullQueueCountsOverflow) {
   EXPECT_EQ(link_->stats().samples, 4U);
 }
 
-INSTANTIATE_TEST_SUITE_P(Links, TrackerSimLink,
-                         ::testing::Values(Case{sim::TrackerSimServer::Link::kTcp, false},
-                                           Case{sim::TrackerSimServer::Link::kTcp, true},
-                                           Case{sim::TrackerSimServer::Link::kPty, false},
-                                           Case{sim::TrackerSimServer::Link::kPty, true}),
-                         [](const auto& param_info) {
-                           return std::string(param_info.param.link ==
-                                                      sim::TrackerSimServer::Link::kTcp
-                                                  ? "Tcp"
-                                                  : "Pty") +
-                                  (param_info.param.bx ? "Bx" : "Tx");
-                         });
+INSTANTIATE_TEST_SUITE_P(Links, TrackerSimLink, all_link_cases(), link_case_name);
 
 }  // namespace
