@@ -1,0 +1,29 @@
+#pragma once
+
+#include <array>
+#include <nlohmann/json_fwd.hpp>
+#include <vector>
+
+#include "cellbench/daemon/cell_calibration.hpp"
+#include "cellbench/daemon/robot_port.hpp"
+#include "cellbench/daemon/tracker_port.hpp"
+
+namespace cellbench::daemon {
+
+/// Path-error metrics of one motion, from the streams recorded while the robot moved.
+/// The commanded path is the straight segment from `start_robot_mm` to `end_robot_mm` (marker
+/// positions, base frame; LIN moves). Tracker frames are shifted by `latency_s` (tracker time =
+/// robot time + latency) before they are compared with the robot stream.
+///
+/// Result: {"samples":n, "vs_command":{"max_mm":..,"rms_mm":..}, "vs_robot":{"max_mm":..,
+/// "rms_mm":..,"samples":m}, "length_mm":.., "duration_s":..}; vs_command is the distance of each
+/// tracker-derived point (calibration applied) from the commanded segment, vs_robot the distance
+/// from the robot-reported marker position interpolated at the same time.
+[[nodiscard]] nlohmann::json path_metrics(const CellCalibration& calibration,
+                                          const std::array<double, 3>& start_robot_mm,
+                                          const std::array<double, 3>& end_robot_mm,
+                                          const std::vector<RobotObservation>& robot,
+                                          const std::vector<TrackerObservation>& tracker,
+                                          double latency_s);
+
+}  // namespace cellbench::daemon
