@@ -23,6 +23,7 @@
 #include "cellbench/daemon/control_server.hpp"
 #include "cellbench/daemon/method_registry.hpp"
 #include "cellbench/daemon/rpc_error.hpp"
+#include "cellbench/daemon/run_export.hpp"
 #include "cellbench/daemon/run_manager.hpp"
 #include "cellbench/daemon/storage.hpp"
 #include "rpc_params.hpp"
@@ -348,6 +349,37 @@ class Daemon::Impl {
           return out;
         },
         "one run with its history, calibration, results and sample counts {id}");
+
+    methods_.add(
+        "runs.export",
+        [this](const json& params, RpcSession& session) {
+          RpcParams p(params, {"id", "dir"});
+          const auto id = *p.integer("id", 1, INT64_MAX, true);
+          const std::string dir = *p.string("dir", true, 4096);
+          // Samples still queued for an active run are written first, so the files hold them.
+          storage_->flush();
+          try {
+            const auto r = export_run(*storage_, id, dir);
+            json files = json::array();
+            for (const auto& f : r.files) files.push_back(json{{"name", f.name}, {"rows", f.rows}});
+            log_->info("run {} exported to {} for {}", id, r.dir.string(), session.peer());
+            return json{{"dir", r.dir.string()}, {"files", files}};
+          } catch (const RunExportError& e) {
+            switch (e.kind()) {
+              case RunExportError::Kind::kNoSuchRun:
+                throw RpcError(rpc_code::kNotFound, e.what());
+              case RunExportError::Kind::kRelativeDir:
+                throw RpcParams::invalid(e.what());
+              case RunExportError::Kind::kIo:
+                break;
+            }
+            log_->warn("run {}: {}", id, e.what());
+            throw RpcError(rpc_code::kExportFailed, e.what());
+          } catch (const StorageError& e) {
+            throw RpcError(rpc_code::kInternalError, e.what());
+          }
+        },
+        "write a run's pose data, samples, results and calibration as files {id, dir}");
 
     const auto control = [this](RunEvent event) {
       return [this, event](const json& params, RpcSession& session) {

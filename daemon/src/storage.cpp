@@ -17,7 +17,7 @@ namespace {
 
 // Migrations are applied in order, each in its own transaction, and never edited once released:
 // a new schema change is a new entry.
-constexpr std::array<std::string_view, 2> kMigrations{
+constexpr std::array<std::string_view, 3> kMigrations{
     // 1: the core tables.
     R"sql(
 CREATE TABLE config_snapshots(
@@ -59,6 +59,11 @@ CREATE INDEX robot_samples_run ON robot_samples(run_id, t_host_us);
 CREATE INDEX tracker_samples_run ON tracker_samples(run_id, t_host_us);
 CREATE INDEX attained_poses_run ON attained_poses(run_id, pose_index, cycle);
 CREATE INDEX run_transitions_run ON run_transitions(run_id, id);
+)sql",
+    // 3: the pose name and approach direction of an attained pose (for the exported pose data).
+    R"sql(
+ALTER TABLE attained_poses ADD COLUMN label TEXT NOT NULL DEFAULT '';
+ALTER TABLE attained_poses ADD COLUMN direction TEXT NOT NULL DEFAULT '';
 )sql",
 };
 
@@ -334,8 +339,11 @@ class Storage::Impl {
                                              "?14, ?15)");
     insert_pose_ = std::make_unique<Stmt>(
         *writer_db_,
-        "INSERT INTO attained_poses VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, "
-        "?14, ?15, ?16, ?17)");
+        "INSERT INTO attained_poses(run_id, test, pose_index, cycle, t_host_us, cmd_x_mm, "
+        "cmd_y_mm, "
+        "cmd_z_mm, cmd_a_deg, cmd_b_deg, cmd_c_deg, att_x_mm, att_y_mm, att_z_mm, att_a_deg, "
+        "att_b_deg, att_c_deg, label, direction) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, "
+        "?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19)");
   }
 
   void insert(const RobotSample& s) {
@@ -362,6 +370,7 @@ class Storage::Impl {
     st.bind(4, static_cast<std::int64_t>(p.cycle)).bind(5, p.t_host_us);
     for (int i = 0; i < 6; ++i) st.bind(6 + i, p.commanded[static_cast<std::size_t>(i)]);
     for (int i = 0; i < 6; ++i) st.bind(12 + i, p.attained[static_cast<std::size_t>(i)]);
+    st.bind(18, p.label).bind(19, p.direction);
     st.run();
   }
 
@@ -661,22 +670,84 @@ std::int64_t Storage::count_attained_poses(std::int64_t run_id) const {
   return impl_->read([&](const Db& db) { return count_where_run(db, "attained_poses", run_id); });
 }
 
-std::vector<RobotSample> Storage::robot_samples(std::int64_t run_id) const {
-  return impl_->read([&](const Db& db) {
+void Storage::visit_robot_samples(std::int64_t run_id,
+                                  const std::function<void(const RobotSample&)>& visit) const {
+  impl_->read([&](const Db& db) {
     Stmt s(db,
            "SELECT run_id, t_host_us, ipoc, x_mm, y_mm, z_mm, a_deg, b_deg, c_deg, a1_deg, a2_deg, "
            "a3_deg, a4_deg, a5_deg, a6_deg FROM robot_samples WHERE run_id=?1 "
            "ORDER BY t_host_us, rowid");
     s.bind(1, run_id);
-    std::vector<RobotSample> out;
+    RobotSample r;
     while (s.step()) {
-      RobotSample r;
       r.run_id = s.i64(0);
       r.t_host_us = s.i64(1);
       r.ipoc = static_cast<std::uint32_t>(s.i64(2));
       for (int i = 0; i < 6; ++i) r.pose_robot[static_cast<std::size_t>(i)] = s.f64(3 + i);
       for (int i = 0; i < 6; ++i) r.joints_deg[static_cast<std::size_t>(i)] = s.f64(9 + i);
-      out.push_back(r);
+      visit(r);
+    }
+  });
+}
+
+void Storage::visit_tracker_samples(std::int64_t run_id,
+                                    const std::function<void(const TrackerSample&)>& visit) const {
+  impl_->read([&](const Db& db) {
+    Stmt s(db,
+           "SELECT run_id, t_host_us, t_device_us, frame, port_handle, visible, x_mm, y_mm, z_mm, "
+           "qw, qx, qy, qz, rms_mm, status FROM tracker_samples WHERE run_id=?1 "
+           "ORDER BY t_host_us, rowid");
+    s.bind(1, run_id);
+    TrackerSample t;
+    while (s.step()) {
+      t.run_id = s.i64(0);
+      t.t_host_us = s.i64(1);
+      t.t_device_us = s.i64(2);
+      t.frame = static_cast<std::uint32_t>(s.i64(3));
+      t.port_handle = static_cast<int>(s.i64(4));
+      t.visible = s.i64(5) != 0;
+      for (int i = 0; i < 3; ++i) t.p_tracker_mm[static_cast<std::size_t>(i)] = s.f64(6 + i);
+      for (int i = 0; i < 4; ++i) t.q_tracker_tool[static_cast<std::size_t>(i)] = s.f64(9 + i);
+      t.rms_error_mm = s.f64(13);
+      t.status = static_cast<std::uint32_t>(s.i64(14));
+      visit(t);
+    }
+  });
+}
+
+std::vector<RobotSample> Storage::robot_samples(std::int64_t run_id) const {
+  std::vector<RobotSample> out;
+  visit_robot_samples(run_id, [&](const RobotSample& r) { out.push_back(r); });
+  return out;
+}
+
+std::vector<TrackerSample> Storage::tracker_samples(std::int64_t run_id) const {
+  std::vector<TrackerSample> out;
+  visit_tracker_samples(run_id, [&](const TrackerSample& t) { out.push_back(t); });
+  return out;
+}
+
+std::vector<AttainedPose> Storage::attained_poses(std::int64_t run_id) const {
+  return impl_->read([&](const Db& db) {
+    Stmt s(db,
+           "SELECT run_id, test, pose_index, cycle, t_host_us, cmd_x_mm, cmd_y_mm, cmd_z_mm, "
+           "cmd_a_deg, cmd_b_deg, cmd_c_deg, att_x_mm, att_y_mm, att_z_mm, att_a_deg, att_b_deg, "
+           "att_c_deg, label, direction FROM attained_poses WHERE run_id=?1 "
+           "ORDER BY t_host_us, rowid");
+    s.bind(1, run_id);
+    std::vector<AttainedPose> out;
+    while (s.step()) {
+      AttainedPose p;
+      p.run_id = s.i64(0);
+      p.test = s.text(1);
+      p.pose_index = static_cast<int>(s.i64(2));
+      p.cycle = static_cast<int>(s.i64(3));
+      p.t_host_us = s.i64(4);
+      for (int i = 0; i < 6; ++i) p.commanded[static_cast<std::size_t>(i)] = s.f64(5 + i);
+      for (int i = 0; i < 6; ++i) p.attained[static_cast<std::size_t>(i)] = s.f64(11 + i);
+      p.label = s.text(17);
+      p.direction = s.text(18);
+      out.push_back(std::move(p));
     }
     return out;
   });

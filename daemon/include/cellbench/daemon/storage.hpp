@@ -81,7 +81,16 @@ class Storage {
   std::int64_t count_robot_samples(std::int64_t run_id) const;
   std::int64_t count_tracker_samples(std::int64_t run_id) const;
   std::int64_t count_attained_poses(std::int64_t run_id) const;
+  /// Samples and attained poses of a run in time order (t_host_us, then insertion order).
   std::vector<RobotSample> robot_samples(std::int64_t run_id) const;
+  std::vector<TrackerSample> tracker_samples(std::int64_t run_id) const;
+  std::vector<AttainedPose> attained_poses(std::int64_t run_id) const;
+  /// The same, one row at a time without holding them all (exports of long runs). Other reads
+  /// wait while a visit runs.
+  void visit_robot_samples(std::int64_t run_id,
+                           const std::function<void(const RobotSample&)>& visit) const;
+  void visit_tracker_samples(std::int64_t run_id,
+                             const std::function<void(const TrackerSample&)>& visit) const;
 
   [[nodiscard]] StorageStats stats() const;
 

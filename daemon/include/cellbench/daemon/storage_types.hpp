@@ -39,6 +39,8 @@ struct AttainedPose {
   std::int64_t t_host_us = 0;
   std::array<double, 6> commanded{};  ///< X Y Z mm, A B C deg
   std::array<double, 6> attained{};
+  std::string label;      ///< pose name of the program ("P1"); empty: exported as "P<pose_index>"
+  std::string direction;  ///< approach direction id ("+X") for vAP; empty if not multidirectional
 };
 
 struct RunRecord {
