@@ -6,10 +6,11 @@
 
 #include "cellbench/cli/calib_commands.hpp"
 #include "cellbench/cli/command_context.hpp"
-#include "cellbench/cli/iso9283_commands.hpp"
 #include "cellbench/cli/daemon_commands.hpp"
-#include "cellbench/cli/tracker_commands.hpp"
+#include "cellbench/cli/iso9283_commands.hpp"
 #include "cellbench/cli/rsi_commands.hpp"
+#include "cellbench/cli/run_commands.hpp"
+#include "cellbench/cli/tracker_commands.hpp"
 
 namespace cellbench::cli {
 
@@ -21,6 +22,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   add_calib_commands(app, ctx);
   add_iso9283_commands(app, ctx);
   add_daemon_commands(app, ctx);
+  add_run_commands(app, ctx);
   add_tracker_commands(app, ctx);
   add_rsi_commands(app, ctx);
   try {

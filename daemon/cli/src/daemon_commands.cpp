@@ -12,43 +12,13 @@
 #include <string>
 
 #include "cellbench/cli/command_context.hpp"
-#include "cellbench/daemon/config_error.hpp"
-#include "cellbench/daemon/config_loader.hpp"
-#include "cellbench/daemon/control_client.hpp"
+#include "cellbench/cli/daemon_connection.hpp"
 
 namespace cellbench::cli {
 namespace {
 
-using daemon::ControlClient;
 using daemon::ControlClientError;
 using nlohmann::json;
-
-constexpr int kExitUnavailable = 69;  // EX_UNAVAILABLE: the daemon is not reachable
-constexpr int kExitConfig = 78;       // EX_CONFIG: --config file is invalid
-
-/// Where to find the daemon: --socket, then $CELLBENCH_SOCKET, then daemon.socket of --config,
-/// then that of the embedded default configuration.
-struct Connection {
-  std::string socket;
-  std::string config;
-
-  void add_options(CLI::App& cmd) {
-    cmd.add_option("--socket", socket,
-                   "control socket of cellbenchd (default: $CELLBENCH_SOCKET, "
-                   "else daemon.socket of --config or of the built-in sim.json)");
-    cmd.add_option("--config", config, "daemon configuration to take the socket path from")
-        ->check(CLI::ExistingFile);
-  }
-
-  [[nodiscard]] std::string resolve() const {
-    if (!socket.empty()) return socket;
-    const char* env = std::getenv("CELLBENCH_SOCKET");  // NOLINT(concurrency-mt-unsafe)
-    if (env != nullptr && *env != '\0') return env;
-    const auto cfg =
-        config.empty() ? daemon::load_default_config() : daemon::load_config_file(config);
-    return cfg.daemon.socket_path;
-  }
-};
 
 std::string utc(const json& us) {
   if (!us.is_number_integer()) return "-";
@@ -58,16 +28,6 @@ std::string utc(const json& us) {
   std::ostringstream s;
   s << std::put_time(&tm, "%Y-%m-%d %H:%M:%S");
   return s.str();
-}
-
-/// The result of a call, or throws ControlClientError with the daemon's error message.
-json result_of(const std::string& response) {
-  const json j = json::parse(response);
-  if (j.contains("error")) {
-    throw ControlClientError("cellbenchd: " + j["error"].value("message", std::string("error")) +
-                             " (code " + std::to_string(j["error"].value("code", 0)) + ")");
-  }
-  return j.at("result");
 }
 
 void print_status(std::ostream& out, const json& s) {
@@ -123,28 +83,11 @@ void print_runs(std::ostream& out, const json& runs) {
   }
 }
 
-/// Runs `body`, turning connection and config problems into clear messages and exit codes.
-template <typename F>
-int guarded(CommandContext& ctx, F&& body) {
-  try {
-    return body();
-  } catch (const daemon::ConfigError& e) {
-    ctx.err << e.what();
-    return kExitConfig;
-  } catch (const ControlClientError& e) {
-    ctx.err << "cellbench: " << e.what() << "\n";
-    return kExitUnavailable;
-  } catch (const json::exception& e) {
-    ctx.err << "cellbench: unexpected answer from cellbenchd: " << e.what() << "\n";
-    return kExitSoftware;
-  }
-}
-
 }  // namespace
 
 void add_daemon_commands(CLI::App& app, CommandContext& ctx) {
   struct StatusOptions {
-    Connection conn;
+    DaemonConnection conn;
     bool watch = false;
     bool json_out = false;
     double interval_s = 1.0;
@@ -161,8 +104,8 @@ void add_daemon_commands(CLI::App& app, CommandContext& ctx) {
   status->add_flag("--json", so->json_out, "print the status object as JSON");
   status->callback([&ctx, so] {
     ctx.action = [&ctx, so] {
-      return guarded(ctx, [&] {
-        auto client = ControlClient::connect_unix(so->conn.resolve());
+      return run_guarded(ctx, [&] {
+        auto client = so->conn.connect();
         const auto show = [&](const json& s) {
           if (so->json_out) {
             ctx.out << s.dump() << "\n";
@@ -171,9 +114,9 @@ void add_daemon_commands(CLI::App& app, CommandContext& ctx) {
           }
           ctx.out.flush();
         };
-        show(result_of(client.call("status")));
+        show(rpc_call(client, "status"));
         if (!so->watch) return static_cast<int>(kExitOk);
-        result_of(client.call("subscribe", R"({"topics":["state"]})"));
+        rpc_call(client, "subscribe", json{{"topics", {"state"}}});
         const auto period = std::chrono::milliseconds(static_cast<long>(so->interval_s * 1000.0));
         for (int n = 1; so->updates == 0 || n < so->updates; ++n) {
           // A state change shows at once; otherwise refresh every interval.
@@ -188,7 +131,7 @@ void add_daemon_commands(CLI::App& app, CommandContext& ctx) {
             throw ControlClientError("cellbenchd closed the connection");
           }
           if (!so->json_out) ctx.out << "\n";
-          show(result_of(client.call("status")));
+          show(rpc_call(client, "status"));
         }
         return static_cast<int>(kExitOk);
       });
@@ -196,7 +139,7 @@ void add_daemon_commands(CLI::App& app, CommandContext& ctx) {
   });
 
   struct RunsOptions {
-    Connection conn;
+    DaemonConnection conn;
     int limit = 50;
     bool json_out = false;
   };
@@ -207,9 +150,9 @@ void add_daemon_commands(CLI::App& app, CommandContext& ctx) {
   runs->add_flag("--json", ro->json_out, "print the runs as a JSON array");
   runs->callback([&ctx, ro] {
     ctx.action = [&ctx, ro] {
-      return guarded(ctx, [&] {
-        auto client = ControlClient::connect_unix(ro->conn.resolve());
-        const json r = result_of(client.call("runs.list", json{{"limit", ro->limit}}.dump()));
+      return run_guarded(ctx, [&] {
+        auto client = ro->conn.connect();
+        const json r = rpc_call(client, "runs.list", json{{"limit", ro->limit}});
         if (ro->json_out) {
           ctx.out << r["runs"].dump() << "\n";
         } else {
