@@ -24,3 +24,22 @@ cellbench_add_test(cli_rsi_listen_test
   LIBS cellbench::sim_krc nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_rsi_listen_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>")
 add_dependencies(cli_rsi_listen_test cellbench)
+
+# Commands that talk to cellbenchd: results/export against a real daemon on a prefilled state
+# directory, test/calibrate/progress against a scripted JSON-RPC server.
+cellbench_add_test(cli_daemon_runs_test
+  SOURCES daemon_runs_cli_test.cpp
+  LIBS cellbench::daemon nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_daemon_runs_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>"
+                                                        CELLBENCHD="$<TARGET_FILE:cellbenchd>")
+add_dependencies(cli_daemon_runs_test cellbench cellbenchd)
+
+cellbench_add_test(cli_run_progress_test
+  SOURCES run_progress_cli_test.cpp
+  LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_run_progress_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>")
+add_dependencies(cli_run_progress_test cellbench)
+
+cellbench_add_test(cli_progress_display_test
+  SOURCES progress_display_test.cpp
+  LIBS cellbench::cli nlohmann_json::nlohmann_json)
