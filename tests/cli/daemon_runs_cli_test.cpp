@@ -263,6 +263,29 @@ class DaemonRunsCli : public ::testing::Test {
     // Run 3: nothing stored.
     const auto run3 = s.create_run("calibrate.base", "{}", std::nullopt, "connecting");
     s.record_transition(run3, "connecting", "failed", "error", "tracker not found", true);
+
+    // Run 4: a path test: two cycles along x at y offsets 1 and 3 mm (AT 2, RT 1).
+    const auto run4 = s.create_run("test.path", "{}", std::nullopt, "connecting");
+    std::ostringstream samples;
+    samples << "cycle,t,x,y,z\n";
+    for (int c = 1; c <= 2; ++c) {
+      for (int k = 0; k <= 1000; ++k) {
+        samples << c << "," << 0.001 * k << "," << 0.1 * k << "," << (c == 1 ? 1 : 3) << ",0\n";
+      }
+    }
+    const auto path = run_process(
+        {kCli, "iso9283", "path", "--command",
+         tmp_.write("linear.json", R"({"type": "linear", "from": [0, 0, 0], "to": [100, 0, 0],
+                                       "velocity_mm_s": 100, "analysis": {"planes": 20}})"),
+         "--samples", tmp_.write("samples.csv", samples.str()), "--json"});
+    ASSERT_EQ(path.exit_code, 0) << path.err;
+    s.save_result(run4, "characteristics", path.out);
+    s.save_result(
+        run4, "validation",
+        json{{"poses", 8}, {"max_error_mm", {0.012, 0.021, 0.009}}, {"within", true}}.dump());
+    s.save_result(run4, "path_metrics",
+                  json::array({json{{"motion", 1}, {"rms_mm", 0.05}}}).dump());
+    s.record_transition(run4, "connecting", "done", "finished", "", true);
     s.flush();
   }
 
@@ -464,6 +487,25 @@ TEST_F(DaemonRunsCli, ResultsRendersEveryStoredResult) {
   const json run = json::parse(j.out);
   EXPECT_EQ(run["results"]["characteristics"], characteristics_);
   EXPECT_EQ(run["calibration"]["result"], calibration_);
+}
+
+TEST_F(DaemonRunsCli, ResultsRendersPathCharacteristicsAndValidation) {
+  const auto r = run_process({kCli, "results", "4", "--socket", socket()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string& o = r.out;
+  EXPECT_NE(o.find("characteristics: ISO 9283 path (linear, 100.0000 mm at 100.0000 mm/s, 2 "
+                   "cycles)\n  AT_p 2.0000 mm, RT_p 1.0000 mm over 20 of 20 normal planes\n  "
+                   "position characteristics only"),
+            std::string::npos)
+      << o;
+  EXPECT_NE(o.find("\n  AV "), std::string::npos) << o;
+  EXPECT_NE(o.find("validation:\n  max_error_mm: [0.0120, 0.0210, 0.0090]\n  poses: 8\n  "
+                   "within: yes\n"),
+            std::string::npos)
+      << o;
+  EXPECT_NE(o.find("path_metrics:\n  -\n    motion: 1\n    rms_mm: 0.0500\n"), std::string::npos)
+      << o;
+  EXPECT_EQ(o.find("no results stored"), std::string::npos) << o;
 }
 
 TEST_F(DaemonRunsCli, ResultsOfRunsWithoutResultsAndUnknownRuns) {
