@@ -206,6 +206,84 @@ TEST_F(StorageTest, MigratesAVersion1Database) {
   EXPECT_TRUE(s.interrupted_runs().empty());
 }
 
+TEST_F(StorageTest, MigratesAVersion2DatabaseKeepingItsAttainedPoses) {
+  const fs::path db = dir_ / "cellbench.db";
+  {
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+    const std::string v2 = std::string(Storage::migration_sql(1)) +
+                           std::string(Storage::migration_sql(2)) +
+                           "INSERT INTO runs(kind, state, created_at_us, updated_at_us) "
+                           "VALUES('test.pose', 'done', 1, 2);"
+                           "INSERT INTO attained_poses VALUES(1, 'pose', 3, 2, 77, 1, 2, 3, 0, 90, "
+                           "0, 1.5, 2.5, 3.5, 0, 90, 0);"
+                           "PRAGMA user_version = 2;";
+    ASSERT_EQ(sqlite3_exec(h, v2.c_str(), nullptr, nullptr, nullptr), SQLITE_OK)
+        << sqlite3_errmsg(h);
+    sqlite3_close(h);
+  }
+  Storage s(options());
+  const auto poses = s.attained_poses(1);
+  ASSERT_EQ(poses.size(), 1U);
+  EXPECT_EQ(poses[0].pose_index, 3);
+  EXPECT_EQ(poses[0].cycle, 2);
+  EXPECT_EQ(poses[0].attained[2], 3.5);
+  EXPECT_EQ(poses[0].label, "");
+  EXPECT_EQ(poses[0].direction, "");
+}
+
+TEST_F(StorageTest, ReadsBackTrackerSamplesAndAttainedPosesOfOneRun) {
+  Storage s(options());
+  std::vector<TrackerSample> frames;
+  for (int i = 0; i < 5; ++i) {
+    TrackerSample t;
+    t.run_id = i % 2 == 0 ? 1 : 2;
+    t.t_host_us = 100 - i;  // read back in time order
+    t.t_device_us = 1000 + i;
+    t.frame = static_cast<std::uint32_t>(i);
+    t.port_handle = 10 + i;
+    t.visible = i != 2;
+    t.p_tracker_mm = {1.0 * i, 2.0 * i, 3.0 * i};
+    t.q_tracker_tool = {0.5, -0.5, 0.5, -0.5};
+    t.rms_error_mm = 0.125 * i;
+    t.status = static_cast<std::uint32_t>(7 * i);
+    frames.push_back(t);
+    ASSERT_TRUE(s.enqueue(t));
+  }
+  cellbench::daemon::AttainedPose p;
+  p.run_id = 1;
+  p.test = "multidirectional";
+  p.pose_index = 2;
+  p.cycle = 4;
+  p.t_host_us = 55;
+  p.commanded = {1, 2, 3, 4, 5, 6};
+  p.attained = {1.25, 2.25, 3.25, 4, 5, 6};
+  p.label = "P2";
+  p.direction = "-Y";
+  ASSERT_TRUE(s.enqueue(p));
+  s.flush();
+  const auto t1 = s.tracker_samples(1);
+  ASSERT_EQ(t1.size(), 3U);
+  EXPECT_EQ(t1[0].frame, 4U);
+  EXPECT_EQ(t1[2].frame, 0U);
+  EXPECT_FALSE(t1[1].visible);
+  EXPECT_EQ(t1[0].port_handle, 14);
+  EXPECT_EQ(t1[0].p_tracker_mm[2], 12.0);
+  EXPECT_EQ(t1[0].q_tracker_tool[3], -0.5);
+  EXPECT_EQ(t1[0].rms_error_mm, 0.5);
+  EXPECT_EQ(t1[0].status, 28U);
+  EXPECT_EQ(t1[0].t_device_us, 1004);
+  EXPECT_EQ(s.tracker_samples(2).size(), 2U);
+  const auto poses = s.attained_poses(1);
+  ASSERT_EQ(poses.size(), 1U);
+  EXPECT_EQ(poses[0].test, "multidirectional");
+  EXPECT_EQ(poses[0].label, "P2");
+  EXPECT_EQ(poses[0].direction, "-Y");
+  EXPECT_EQ(poses[0].commanded, p.commanded);
+  EXPECT_EQ(poses[0].attained, p.attained);
+  EXPECT_TRUE(s.attained_poses(2).empty());
+}
+
 TEST_F(StorageTest, RefusesANewerSchema) {
   const fs::path db = dir_ / "cellbench.db";
   sqlite3* h = nullptr;
