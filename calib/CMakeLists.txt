@@ -15,4 +15,5 @@ cellbench_add_library(calib
     src/online_registration.cpp
     src/drift_monitor.cpp
     src/time_alignment.cpp
+    src/calibration_pose_set.cpp
   PUBLIC_DEPS Eigen3::Eigen)

@@ -10,3 +10,8 @@ foreach(unit point_registration kuka_abc pose_interpolation tool_calibration joi
     SOURCES ${unit}_test.cpp
     LIBS cellbench::calib)
 endforeach()
+
+# The calibration pose set is also checked against the simulated KR16's reach.
+cellbench_add_test(calib_calibration_pose_set_test
+  SOURCES calibration_pose_set_test.cpp
+  LIBS cellbench::calib cellbench::sim_krc)
