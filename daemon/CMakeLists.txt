@@ -13,8 +13,9 @@ configure_file(src/embedded_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_c
 file(GLOB DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 cellbench_add_library(daemon
   SOURCES ${DAEMON_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp
-  PUBLIC_DEPS Threads::Threads
-  PRIVATE_DEPS nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog SQLite::SQLite3)
+  # Public headers use calib (CalibError), kuka (robot_port.hpp: MoveCommand) and json_fwd.
+  PUBLIC_DEPS Threads::Threads cellbench::calib cellbench::kuka nlohmann_json::nlohmann_json
+  PRIVATE_DEPS Boost::headers spdlog::spdlog SQLite::SQLite3)
 # Asio is used header-only; one io_context thread, no Boost.System library needed.
 target_compile_definitions(cellbench_daemon PRIVATE BOOST_ASIO_NO_DEPRECATED)
 

@@ -43,3 +43,10 @@ cellbench_add_test(daemon_line_framer_test
 cellbench_add_test(daemon_run_manager_test
   SOURCES run_manager_test.cpp
   LIBS cellbench::daemon)
+
+# Measurement components (synthetic, seeded data; synthetic_measurements.hpp).
+foreach(unit cell_calibration calibration_solver)
+  cellbench_add_test(daemon_${unit}_test
+    SOURCES ${unit}_test.cpp
+    LIBS cellbench::daemon cellbench::calib nlohmann_json::nlohmann_json)
+endforeach()

@@ -1,7 +1,7 @@
 #pragma once
 
 #include <array>
-#include <nlohmann/json_fwd.hpp>
+#include <nlohmann/json.hpp>  // CalibrationOutcome holds a json by value
 #include <optional>
 #include <string>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 
 #include <memory>
-#include <nlohmann/json_fwd.hpp>
+#include <nlohmann/json.hpp>  // OnlineUpdate holds a json by value
 #include <string>
 
 #include "cellbench/daemon/cell_calibration.hpp"
@@ -10,11 +10,11 @@
 namespace cellbench::daemon {
 
 struct OnlineMonitorOptions {
-  double forgetting = 0.0;   ///< 0: exact window of `window` poses; else exponential forgetting
+  double forgetting = 0.0;  ///< 0: exact window of `window` poses; else exponential forgetting
   int window = 50;
-  double noise_mm = 0.02;    ///< expected per-axis measurement noise (χ² innovation scale)
-  double cusum_k = 0.5;      ///< drift test allowance (in σ units)
-  double cusum_h = 8.0;      ///< drift test threshold (in σ units)
+  double noise_mm = 0.02;  ///< expected per-axis measurement noise (χ² innovation scale)
+  double cusum_k = 0.5;    ///< drift test allowance (in σ units)
+  double cusum_h = 8.0;    ///< drift test threshold (in σ units)
 };
 
 /// What one stationary measurement did to the online calibration.
