@@ -270,8 +270,11 @@ void print_run_report(std::ostream& out, const json& run) {
   }
   const json cal = run.value("calibration", json());
   if (cal.is_object()) {
-    out << "  calibration used: #" << cal.value("id", 0) << " (" << cal.value("kind", "") << ", "
-        << utc(cal.value("created_at_us", json())) << ")\n";
+    // A calibration run records the calibration it produced; any other run the one it used.
+    const bool produced = run.value("kind", "").rfind("calibrate", 0) == 0;
+    out << "  calibration " << (produced ? "produced" : "used") << ": #" << cal.value("id", 0)
+        << " (" << cal.value("kind", "") << ", " << utc(cal.value("created_at_us", json()))
+        << ")\n";
   }
   if (run.contains("samples") && run["samples"].is_object()) {
     const json& s = run["samples"];
