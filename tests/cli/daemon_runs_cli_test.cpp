@@ -399,7 +399,9 @@ TEST_F(DaemonRunsCli, ExportOfARunWithoutDataWritesEmptyTables) {
   const auto answer = call("runs.export", json{{"id", 3}, {"dir", dir.string()}});
   ASSERT_TRUE(answer.contains("result")) << answer;
   for (const auto& f : answer["result"]["files"]) {
-    if (f["name"].get<std::string>().ends_with(".csv")) EXPECT_EQ(f["rows"], 0) << f;
+    if (f["name"].get<std::string>().ends_with(".csv")) {
+      EXPECT_EQ(f["rows"], 0) << f;
+    }
   }
   EXPECT_EQ(read_csv(dir / "attained_poses.csv").size(), 1U);  // the header
 }
