@@ -45,7 +45,8 @@ cellbench_add_test(daemon_run_manager_test
   LIBS cellbench::daemon)
 
 # Measurement components (synthetic, seeded data; synthetic_measurements.hpp).
-foreach(unit cell_calibration calibration_solver)
+foreach(unit cell_calibration calibration_solver validation_report online_calibration_monitor
+        path_metrics latency_estimator)
   cellbench_add_test(daemon_${unit}_test
     SOURCES ${unit}_test.cpp
     LIBS cellbench::daemon cellbench::calib nlohmann_json::nlohmann_json)
