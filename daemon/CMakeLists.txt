@@ -18,9 +18,11 @@ cellbench_add_library(daemon
 # Asio is used header-only; one io_context thread, no Boost.System library needed.
 target_compile_definitions(cellbench_daemon PRIVATE BOOST_ASIO_NO_DEPRECATED)
 
+add_subdirectory(cell)
+
 add_executable(cellbenchd cellbenchd_main.cpp)
-target_link_libraries(cellbenchd PRIVATE cellbench::options cellbench::daemon CLI11::CLI11
-                                         spdlog::spdlog)
+target_link_libraries(cellbenchd PRIVATE cellbench::options cellbench::daemon cellbench::cell
+                                         CLI11::CLI11 spdlog::spdlog)
 install(TARGETS cellbenchd RUNTIME DESTINATION bin)
 
 add_subdirectory(cli)

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "cellbench/cell/cell_devices.hpp"
 #include "cellbench/daemon/config_error.hpp"
 #include "cellbench/daemon/config_loader.hpp"
 #include "cellbench/daemon/daemon.hpp"
@@ -63,8 +64,14 @@ int run(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
   try {
     cellbench::daemon::Daemon daemon(std::move(config), {true, logger});
+    // The device layer registers its status sections and sim.* methods before the control
+    // server starts; its ports (devices.robot(), devices.tracker()) serve the run orchestrator.
+    // Destroyed before the daemon: links first, then the simulated cell.
+    cellbench::cell::CellDevices devices(daemon);
+    devices.start();
     daemon.start();
     daemon.wait();
+    devices.stop();
   } catch (const cellbench::daemon::StorageError& e) {
     logger->critical("{}", e.what());
     return kExitUnavailable;

@@ -1,5 +1,6 @@
 #include "cellbench/daemon/config_loader.hpp"
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -195,6 +196,53 @@ class ObjectReader {
     out = tmp;
   }
 
+  /// [min, max] with min < max, each within +-limit.
+  void range(std::string_view key, std::array<double, 2>& out, bool required, double limit) {
+    const json* v = get(key, required);
+    if (v == nullptr) return;
+    if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number() || !(*v)[1].is_number()) {
+      return bad(key, "expected an array of 2 numbers [min, max], got " + describe(*v));
+    }
+    const double lo = (*v)[0].get<double>();
+    const double hi = (*v)[1].get<double>();
+    if (!(std::abs(lo) <= limit) || !(std::abs(hi) <= limit)) {
+      return bad(key, "expected numbers in [-" + fmt_double(limit) + ", " + fmt_double(limit) +
+                          "], got [" + fmt_double(lo) + ", " + fmt_double(hi) + "]");
+    }
+    if (!(lo < hi)) {
+      return bad(key,
+                 "min must be less than max, got [" + fmt_double(lo) + ", " + fmt_double(hi) + "]");
+    }
+    out = {lo, hi};
+  }
+
+  /// A unit quaternion [w, x, y, z] (norm within 1e-3 of 1; normalised on reading).
+  void quaternion(std::string_view key, std::array<double, 4>& out, bool required) {
+    const json* v = get(key, required);
+    if (v == nullptr) return;
+    if (!v->is_array() || v->size() != 4) {
+      return bad(key, "expected an array of 4 numbers [w, x, y, z], got " + describe(*v));
+    }
+    std::array<double, 4> q{};
+    double n2 = 0.0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const json& e = (*v)[i];
+      if (!e.is_number() || !(std::abs(e.get<double>()) <= 1.0 + 1e-3)) {
+        issues_.add(path_of(key) + "[" + std::to_string(i) + "]",
+                    "expected a number in [-1, 1], got " + describe(e));
+        return;
+      }
+      q[i] = e.get<double>();
+      n2 += q[i] * q[i];
+    }
+    const double n = std::sqrt(n2);
+    if (!(std::abs(n - 1.0) <= 1e-3)) {
+      return bad(key, "expected a unit quaternion, its norm is " + fmt_double(n));
+    }
+    for (auto& c : q) c /= n;
+    out = q;
+  }
+
   /// Calls `f(reader)` for a nested object; absent optional objects return false.
   bool object(std::string_view key, bool required, const std::function<void(ObjectReader&)>& f) {
     const json* v = get(key, required);
@@ -325,6 +373,19 @@ void read_robot(ObjectReader& r, RobotConfig& robot) {
     }
     e.integer("port", robot.eki.port, true, 0, 65535);
     e.integer("timeout_ms", robot.eki.timeout_ms, false, 10, 600000);
+    e.integer("tool", robot.eki.tool, false, 0, 16);
+    e.integer("base", robot.eki.base, false, 0, 16);
+  });
+  r.object("limits", false, [&](ObjectReader& l) {
+    auto& m = robot.limits;
+    l.range("x_mm", m.x_mm, false, 1e5);
+    l.range("y_mm", m.y_mm, false, 1e5);
+    l.range("z_mm", m.z_mm, false, 1e5);
+    l.number("max_lin_velocity_mm_s", m.max_lin_velocity_mm_s, false, 0.0, 1e5, true);
+    l.number("max_lin_acceleration_mm_s2", m.max_lin_acceleration_mm_s2, false, 0.0, 1e6, true);
+    l.number("max_ptp_velocity_pct", m.max_ptp_velocity_pct, false, 0.0, 100.0, true);
+    l.number("max_ptp_acceleration_pct", m.max_ptp_acceleration_pct, false, 0.0, 100.0, true);
+    l.number("max_blend_mm", m.max_blend_mm, false, 0.0, 1e4);
   });
 }
 
@@ -428,17 +489,76 @@ void read_test_plan(ObjectReader& r, std::vector<TestPlanEntry>& plan) {
   });
 }
 
+void read_imperfections(ObjectReader& r, SimImperfectionsConfig& m) {
+  r.boolean("enabled", m.enabled, false);
+  r.number("joint_offset_sigma_deg", m.joint_offset_sigma_deg, false, 0.0, 1.0);
+  r.number("link_length_sigma_mm", m.link_length_sigma_mm, false, 0.0, 10.0);
+  r.number("repeatability_sigma_deg", m.repeatability_sigma_deg, false, 0.0, 0.1);
+  r.number("backlash_deg", m.backlash_deg, false, 0.0, 0.1);
+  r.number("servo_natural_hz", m.servo_natural_hz, false, 0.0, 100.0, true);
+  r.number("servo_damping", m.servo_damping, false, 0.0, 2.0, true);
+  r.number("path_lag_s", m.path_lag_s, false, 0.0, 0.1);
+  r.number("velocity_ripple", m.velocity_ripple, false, 0.0, 0.2);
+  r.number("ripple_hz", m.ripple_hz, false, 0.0, 100.0);
+}
+
 void read_sim(ObjectReader& r, SimConfig& s) {
-  const auto device = [&](std::string_view key, SimDeviceConfig& d) {
-    r.object(key, false, [&](ObjectReader& o) {
-      o.boolean("enabled", d.enabled, true);
-      o.unsigned_int("seed", d.seed, false);
-    });
+  const auto device = [](ObjectReader& o, SimDeviceConfig& d) {
+    o.boolean("enabled", d.enabled, true);
+    o.unsigned_int("seed", d.seed, false);
   };
-  device("krc", s.krc);
-  device("tracker", s.tracker);
-  device("plc", s.plc);
+  r.object("krc", false, [&](ObjectReader& o) {
+    device(o, s.krc);
+    o.integer("rsi_timeout_cycles", s.krc.rsi_timeout_cycles, false, 1, 1000000);
+    o.object("imperfections", false,
+             [&](ObjectReader& m) { read_imperfections(m, s.krc.imperfections); });
+  });
+  r.object("tracker", false, [&](ObjectReader& o) {
+    auto& t = s.tracker;
+    device(o, t);
+    o.number("noise_mm", t.noise_mm, false, 0.0, 10.0);
+    o.number("rms_mm", t.rms_mm, false, 0.0, 10.0);
+    o.number("latency_ms", t.latency_ms, false, 0.0, 1000.0);
+    o.object("volume", false, [&](ObjectReader& v) {
+      v.vec3("min_mm", t.volume_min_mm, true, 1e5);
+      v.vec3("max_mm", t.volume_max_mm, true, 1e5);
+      if (v.has("min_mm") && v.has("max_mm")) {
+        for (std::size_t i = 0; i < 3; ++i) {
+          if (!(t.volume_min_mm[i] < t.volume_max_mm[i])) {
+            v.bad("max_mm", "must exceed min_mm on every axis (axis " + std::to_string(i) + ")");
+            break;
+          }
+        }
+      }
+    });
+  });
+  r.object("plc", false, [&](ObjectReader& o) { device(o, s.plc); });
+  r.object("truth", false, [&](ObjectReader& o) {
+    o.object("T_tracker_robot", false, [&](ObjectReader& t) {
+      t.quaternion("q", s.truth.q_tracker_robot, true);
+      t.vec3("t_mm", s.truth.t_tracker_robot_mm, true, 1e5);
+    });
+    o.vec3("marker_offset_error_mm", s.truth.marker_offset_error_mm, false, 100.0);
+  });
   r.number("time_scale", s.time_scale, false, 0.0, 100.0, true);
+}
+
+/// p in the tracker frame for a robot-frame point under the configured true T_tracker_robot.
+std::array<double, 3> tracker_from_robot(const SimTruthConfig& t, const std::array<double, 3>& p) {
+  const double w = t.q_tracker_robot[0];
+  const double x = t.q_tracker_robot[1];
+  const double y = t.q_tracker_robot[2];
+  const double z = t.q_tracker_robot[3];
+  const std::array<std::array<double, 3>, 3> R{{
+      {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+      {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+      {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)},
+  }};
+  std::array<double, 3> out{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    out[i] = R[i][0] * p[0] + R[i][1] * p[1] + R[i][2] * p[2] + t.t_tracker_robot_mm[i];
+  }
+  return out;
 }
 
 /// Rules across sections (each names the key that has to change).
@@ -462,6 +582,35 @@ void cross_checks(const Config& c, bool has_plc, Issues& issues) {
   }
   if (has_plc && c.plc->port == 0 && !c.sim.plc.enabled) {
     issues.add("plc.modbus.port", "0 (ephemeral) is only valid with sim.plc.enabled");
+  }
+  if (c.sim.tracker.enabled && !c.sim.krc.enabled) {
+    issues.add("sim.tracker.enabled",
+               "the simulated tracker observes the simulated KRC: needs sim.krc.enabled");
+  }
+  if (c.sim.tracker.enabled) {
+    // Every cube corner must be inside the simulated tracker's volume, or the cell cannot be
+    // measured at all.
+    const double h = c.cube.side_mm / 2.0;
+    for (int k = 0; k < 8 && h > 0.0; ++k) {
+      const std::array<double, 3> p_robot{c.cube.centre_robot_mm[0] + ((k & 1) ? h : -h),
+                                          c.cube.centre_robot_mm[1] + ((k & 2) ? h : -h),
+                                          c.cube.centre_robot_mm[2] + ((k & 4) ? h : -h)};
+      const auto p = tracker_from_robot(c.sim.truth, p_robot);
+      bool inside = true;
+      for (std::size_t i = 0; i < 3; ++i) {
+        inside = inside && p[i] >= c.sim.tracker.volume_min_mm[i] &&
+                 p[i] <= c.sim.tracker.volume_max_mm[i];
+      }
+      if (!inside) {
+        issues.add("sim.tracker.volume",
+                   "the cube corner at robot [" + fmt_double(p_robot[0]) + ", " +
+                       fmt_double(p_robot[1]) + ", " + fmt_double(p_robot[2]) +
+                       "] mm is outside the volume (tracker [" + fmt_double(p[0]) + ", " +
+                       fmt_double(p[1]) + ", " + fmt_double(p[2]) +
+                       "] mm through sim.truth.T_tracker_robot)");
+        break;
+      }
+    }
   }
   if (c.sim.plc.enabled && !has_plc) {
     issues.add("sim.plc.enabled", "a simulated PLC needs a plc section");

@@ -256,6 +256,85 @@ TEST(ConfigLoader, CrossSectionRules) {
   EXPECT_TRUE(has_issue(issues_of(sim), "robot.eki.host", "loopback"));
 }
 
+TEST(ConfigLoader, DeviceLayerKeysAreReadWithTheirDefaults) {
+  const Config sim = parse(sim_doc());
+  EXPECT_EQ(sim.robot.eki.tool, 1);
+  EXPECT_EQ(sim.robot.eki.base, 0);
+  EXPECT_DOUBLE_EQ(sim.robot.limits.z_mm[1], 2000.0);
+  EXPECT_TRUE(sim.sim.krc.imperfections.enabled);
+  EXPECT_EQ(sim.sim.krc.rsi_timeout_cycles, 10);
+  EXPECT_DOUBLE_EQ(sim.sim.tracker.noise_mm, 0.01);
+  EXPECT_DOUBLE_EQ(sim.sim.truth.marker_offset_error_mm[2], 0.5);
+  double n2 = 0.0;
+  for (const double c : sim.sim.truth.q_tracker_robot) n2 += c * c;
+  EXPECT_NEAR(n2, 1.0, 1e-12) << "the quaternion is normalised on reading";
+
+  json doc = sim_doc();
+  doc["robot"].erase("limits");
+  doc["robot"]["eki"].erase("tool");
+  doc["sim"]["krc"].erase("imperfections");
+  doc["sim"].erase("truth");
+  doc["sim"]["tracker"] = {{"enabled", true}};
+  // The default truth (tracker 1.8 m along its -z from the robot base) does not see the cube.
+  doc["cube"]["centre_robot_mm"] = {0.0, 0.0, 0.0};
+  doc["cube"]["side_mm"] = 200.0;
+  const Config d = parse(doc);
+  EXPECT_EQ(d.robot.eki.tool, 1);
+  EXPECT_DOUBLE_EQ(d.robot.limits.x_mm[0], -1700.0);
+  EXPECT_DOUBLE_EQ(d.sim.krc.imperfections.joint_offset_sigma_deg, 0.03);
+  EXPECT_DOUBLE_EQ(d.sim.truth.q_tracker_robot[0], 1.0);
+  EXPECT_DOUBLE_EQ(d.sim.tracker.volume_min_mm[2], -3000.0);
+
+  doc["sim"]["krc"]["imperfections"] = {{"enabled", false}};
+  EXPECT_FALSE(parse(doc).sim.krc.imperfections.enabled);
+}
+
+TEST(ConfigLoader, DeviceLayerKeysAreValidated) {
+  json doc = sim_doc();
+  doc["robot"]["eki"]["tool"] = 17;
+  doc["robot"]["eki"]["base"] = "0";
+  doc["robot"]["limits"]["x_mm"] = {500.0, 400.0};
+  doc["robot"]["limits"]["y_mm"] = {1.0};
+  doc["robot"]["limits"]["max_lin_velocity_mm_s"] = 0;
+  doc["robot"]["limits"]["speed"] = 1;
+  doc["sim"]["krc"]["imperfections"]["backlash_deg"] = -0.1;
+  doc["sim"]["krc"]["imperfections"]["servo_damping"] = 0;
+  doc["sim"]["krc"]["imperfections"]["wobble"] = 1;
+  doc["sim"]["krc"]["rsi_timeout_cycles"] = 0;
+  doc["sim"]["tracker"]["noise_mm"] = -1;
+  doc["sim"]["tracker"]["volume"]["max_mm"] = {1000, -2000, -500};
+  doc["sim"]["truth"]["T_tracker_robot"]["q"] = {1.0, 0.5, 0.0, 0.0};
+  doc["sim"]["truth"]["marker_offset_error_mm"] = {0.0, 0.0};
+  doc["sim"]["plc"]["noise_mm"] = 0.1;
+  const auto issues = issues_of(doc);
+  EXPECT_TRUE(has_issue(issues, "robot.eki.tool", "0..16")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "robot.eki.base", "expected an integer")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "robot.limits.x_mm", "min must be less than max")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "robot.limits.y_mm", "[min, max]")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "robot.limits.max_lin_velocity_mm_s", "(0")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "robot.limits.speed", "unknown key")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "sim.krc.imperfections.backlash_deg", "[0, 0.1]")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "sim.krc.imperfections.servo_damping", "(0, 2]")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "sim.krc.imperfections.wobble", "unknown key")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "sim.krc.rsi_timeout_cycles", "1..1000000")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "sim.tracker.noise_mm", "[0, 10]")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "sim.tracker.volume.max_mm", "must exceed min_mm")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "sim.truth.T_tracker_robot.q", "unit quaternion")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "sim.truth.marker_offset_error_mm", "3 numbers")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "sim.plc.noise_mm", "unknown key")) << dump(issues);
+
+  // Across sections: the simulated tracker needs the simulated KRC, and must see the cube.
+  json cross = sim_doc();
+  cross["sim"]["krc"]["enabled"] = false;
+  cross["robot"]["rsi"]["port"] = 49152;
+  cross["robot"]["eki"]["port"] = 54600;
+  EXPECT_TRUE(has_issue(issues_of(cross), "sim.tracker.enabled", "needs sim.krc.enabled"));
+  json far = sim_doc();
+  far["sim"]["truth"]["T_tracker_robot"]["t_mm"] = {0.0, 0.0, 0.0};
+  const auto fi = issues_of(far);
+  EXPECT_TRUE(has_issue(fi, "sim.tracker.volume", "outside the volume")) << dump(fi);
+}
+
 TEST(ConfigLoader, ErrorTextNamesSourceAndPath) {
   json doc = sim_doc();
   doc["robot"]["rsi"]["port"] = -1;

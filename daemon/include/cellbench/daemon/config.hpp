@@ -51,11 +51,26 @@ struct EkiConfig {
   std::string host = "127.0.0.1";
   int port = 54600;  ///< 0 = the simulated KRC's ephemeral port
   int timeout_ms = 2000;
+  int tool = 1;  ///< TOOL_DATA[n] the moves are commanded with (identity on the controller)
+  int base = 0;  ///< BASE_DATA[n] (0 = $WORLD/$ROBROOT)
+};
+
+/// Where the robot may be sent and how fast (checked before a command is sent; kuka::MotionLimits).
+struct MotionLimitsConfig {
+  std::array<double, 2> x_mm{-1700.0, 1700.0};  ///< [min, max] of the commanded X
+  std::array<double, 2> y_mm{-1700.0, 1700.0};
+  std::array<double, 2> z_mm{0.0, 2000.0};
+  double max_lin_velocity_mm_s = 1000.0;
+  double max_lin_acceleration_mm_s2 = 5000.0;
+  double max_ptp_velocity_pct = 100.0;
+  double max_ptp_acceleration_pct = 100.0;
+  double max_blend_mm = 100.0;
 };
 
 struct RobotConfig {
   RsiConfig rsi;
   EkiConfig eki;
+  MotionLimitsConfig limits;
 };
 
 struct TrackerToolConfig {
@@ -111,11 +126,48 @@ struct SimDeviceConfig {
   unsigned seed = 1;
 };
 
+/// The simulated arm's imperfections (sim_krc::ImperfectionConfig; seeded by sim.krc.seed).
+struct SimImperfectionsConfig {
+  bool enabled = true;
+  double joint_offset_sigma_deg = 0.03;
+  double link_length_sigma_mm = 0.3;
+  double repeatability_sigma_deg = 0.002;
+  double backlash_deg = 0.004;
+  double servo_natural_hz = 10.0;
+  double servo_damping = 0.55;
+  double path_lag_s = 0.002;
+  double velocity_ripple = 0.01;
+  double ripple_hz = 6.0;
+};
+
+struct SimKrcDeviceConfig : SimDeviceConfig {
+  SimImperfectionsConfig imperfections;
+  int rsi_timeout_cycles = 10;  ///< ETHERNET Timeout of the simulated KRC (late cycles)
+};
+
+/// The simulated tracker's measurement model and volume (tracker frame, mm).
+struct SimTrackerDeviceConfig : SimDeviceConfig {
+  double noise_mm = 0.01;   ///< σ of the Gaussian position noise per axis
+  double rms_mm = 0.08;     ///< reported RMS fit error
+  double latency_ms = 0.0;  ///< reply delay of TX/BX (host ms)
+  std::array<double, 3> volume_min_mm{-1000.0, -1000.0, -3000.0};
+  std::array<double, 3> volume_max_mm{1000.0, 1000.0, -500.0};
+};
+
+/// The simulated cell's hidden geometry (what calibration must recover).
+struct SimTruthConfig {
+  std::array<double, 4> q_tracker_robot{1.0, 0.0, 0.0, 0.0};  ///< w x y z, unit after loading
+  std::array<double, 3> t_tracker_robot_mm{0.0, 0.0, -1800.0};
+  /// True marker position in the flange frame = tool.p_flange_tool_mm + this error.
+  std::array<double, 3> marker_offset_error_mm{};
+};
+
 /// Simulated devices the daemon starts itself (the sim issue provides them).
 struct SimConfig {
-  SimDeviceConfig krc;
-  SimDeviceConfig tracker;
+  SimKrcDeviceConfig krc;
+  SimTrackerDeviceConfig tracker;
   SimDeviceConfig plc;
+  SimTruthConfig truth;
   double time_scale = 1.0;  ///< > 1 runs the simulated world faster than real time
 };
 
