@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "cellbench/calib/kuka_abc.hpp"
 #include "cellbench/cell/ndi_tracker_port.hpp"
 #include "cellbench/cell/rsi_robot_port.hpp"
 #include "cellbench/cell/sim_cell_host.hpp"
@@ -308,6 +309,49 @@ TEST_F(CellPorts, RsiStopTimesTheKrcOutAndRsiRestarts) {
   EXPECT_GE(robot_->stats().rsi_restarts, 1U);
   const auto states = robot_->stats().states;
   ASSERT_TRUE(wait_for([&] { return robot_->stats().states > states + 50; }));
+}
+
+TEST_F(CellPorts, TheSimConfigCubeIsReachableAndInsideTheTrackerVolume) {
+  // config/sim.json: the measuring point (tool.p_flange_tool_mm) is brought to every cube corner
+  // with the tool 30-45 deg forward-down (straight down, the upper far corners are out of the
+  // KR16's reach), and the marker is visible at each of them.
+  ASSERT_TRUE(wait_for([&] { return robot_->connected() && tracker_->connected(); }));
+  const auto& cube = config_.cube;
+  const double h = cube.side_mm / 2.0;
+  const std::array<std::array<double, 3>, 3> abcs{
+      {{180.0, 45.0, 180.0}, {180.0, 30.0, 180.0}, {150.0, 45.0, 180.0}}};
+  int k = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const auto& abc = abcs[static_cast<std::size_t>(corner % 3)];
+    const Eigen::Vector3d p_mp(cube.centre_robot_mm[0] + ((corner & 1) ? h : -h),
+                               cube.centre_robot_mm[1] + ((corner & 2) ? h : -h),
+                               cube.centre_robot_mm[2] + ((corner & 4) ? h : -h));
+    const Eigen::Isometry3d R = calib::pose_from_kuka_xyzabc(0, 0, 0, abc[0], abc[1], abc[2]);
+    const Eigen::Vector3d p_flange =
+        p_mp - R.linear() * Eigen::Vector3d(config_.tool.p_flange_tool_mm[0],
+                                            config_.tool.p_flange_tool_mm[1],
+                                            config_.tool.p_flange_tool_mm[2]);
+    kuka::MoveCommand cmd;
+    cmd.type = kuka::MotionType::kPtp;
+    cmd.target = {p_flange.x(), p_flange.y(), p_flange.z(), abc[0], abc[1], abc[2]};
+    cmd.velocity = 100.0;
+    cmd.acceleration = 100.0;
+    MoveWaiter w;
+    robot_->move(cmd, w.callback());
+    ASSERT_TRUE(w.wait());
+    const auto out = w.future.get();
+    ASSERT_EQ(out.kind, daemon::MoveOutcome::Kind::kReached)
+        << "corner " << corner << " at flange " << p_flange.transpose() << ": " << out.text;
+    const std::int64_t t_reached = now_us();
+    ASSERT_TRUE(wait_for([&] {
+      const auto f = tracker_->latest("tcp_marker");
+      return f && f->t_host_us > t_reached + 100'000;
+    }));
+    const auto f = tracker_->latest("tcp_marker");
+    EXPECT_TRUE(f->visible) << "corner " << corner << " is outside the tracker volume";
+    ++k;
+  }
+  EXPECT_EQ(k, 8);
 }
 
 TEST(CellPortsOptions, FromConfigMapsLimitsToolsAndTimeScale) {
