@@ -4,6 +4,7 @@
 
 #include "cell_command.hpp"
 #include "krc_command.hpp"
+#include "plc_command.hpp"
 #include "tracker_command.hpp"
 
 int main(int argc, char** argv) {
@@ -14,6 +15,7 @@ int main(int argc, char** argv) {
   cellbench::sim::add_tracker_command(app, status);
   cellbench::sim::add_krc_command(app);
   cellbench::sim::add_cell_command(app);
+  cellbench::sim::add_plc_command(app);
   try {
     app.parse(argc, argv);  // the chosen device runs in its subcommand's callback
   } catch (const CLI::RuntimeError& e) {
