@@ -287,6 +287,8 @@ void read_daemon(ObjectReader& r, DaemonConfig& d, const fs::path& base_dir) {
     l.choice("level", d.log.level, false,
              {"trace", "debug", "info", "warn", "error", "critical", "off"});
   });
+  r.object("debug", false,
+           [&](ObjectReader& g) { g.boolean("allow_stall", d.debug.allow_stall, false); });
   r.integer("max_clients", d.max_clients, false, 1, 4096);
   r.integer("subscriber_queue_messages", d.subscriber_queue_messages, false, 8, 1000000);
   r.integer("sample_batch_interval_ms", d.sample_batch_interval_ms, false, 10, 200);
@@ -388,15 +390,79 @@ void read_tracker(ObjectReader& r, TrackerConfig& t) {
   r.number("frame_rate_hz", t.frame_rate_hz, false, 1.0, 1000.0);
 }
 
+void read_plc_input(ObjectReader& r, std::string_view key, PlcInputConfig& in) {
+  r.object(key, false, [&](ObjectReader& o) {
+    o.boolean("enabled", in.enabled, false);
+    o.choice("table", in.table, false, {"discrete_input", "coil"});
+    o.integer("address", in.address, in.enabled, 0, 65535);
+    o.boolean("active_low", in.active_low, false);
+  });
+}
+
+void read_plc_output(ObjectReader& r, std::string_view key, PlcOutputConfig& out) {
+  r.object(key, false, [&](ObjectReader& o) {
+    o.boolean("enabled", out.enabled, false);
+    o.integer("address", out.address, out.enabled, 0, 65535);
+  });
+}
+
 void read_plc(ObjectReader& r, PlcConfig& p) {
   r.object("modbus", true, [&](ObjectReader& m) {
-    m.string("host", p.host, true);
-    if (m.has("host") && !valid_ipv4_or_host(p.host))
-      m.bad("host", "is not a host name or address");
-    m.integer("port", p.port, false, 0, 65535);
+    m.choice("transport", p.transport, false, {"tcp", "rtu"});
+    if (p.transport == "tcp") {
+      m.string("host", p.host, true);
+      if (m.has("host") && !valid_ipv4_or_host(p.host))
+        m.bad("host", "is not a host name or address");
+      m.integer("port", p.port, false, 0, 65535);
+      for (const char* key : {"device", "baud", "parity", "data_bits", "stop_bits"}) {
+        if (m.has(key)) m.bad(key, "only valid with transport \"rtu\"");
+        m.get(key, false);
+      }
+    } else {
+      m.string("device", p.device, true);
+      m.integer("baud", p.baud, false, 1200, 1000000);
+      m.choice("parity", p.parity, false, {"N", "E", "O"});
+      m.integer("data_bits", p.data_bits, false, 5, 8);
+      m.integer("stop_bits", p.stop_bits, false, 1, 2);
+      for (const char* key : {"host", "port"}) {
+        if (m.has(key)) m.bad(key, "only valid with transport \"tcp\"");
+        m.get(key, false);
+      }
+    }
     m.integer("unit_id", p.unit_id, false, 0, 247);
+    m.integer("timeout_ms", p.timeout_ms, false, 10, 10000);
   });
   r.integer("poll_ms", p.poll_ms, false, 5, 10000);
+  r.object("reconnect_ms", false, [&](ObjectReader& o) {
+    o.integer("min", p.reconnect_min_ms, false, 10, 60000);
+    o.integer("max", p.reconnect_max_ms, false, 10, 600000);
+    if (p.reconnect_max_ms < p.reconnect_min_ms) o.bad("max", "must be at least min");
+  });
+  r.object("inputs", false, [&](ObjectReader& o) {
+    read_plc_input(o, "door_closed", p.door_closed);
+    read_plc_input(o, "estop_healthy", p.estop_healthy);
+    read_plc_input(o, "robot_ready", p.robot_ready);
+    std::set<std::pair<std::string, int>> used;
+    for (const auto& [key, in] :
+         {std::pair<const char*, const PlcInputConfig*>{"door_closed", &p.door_closed},
+          {"estop_healthy", &p.estop_healthy},
+          {"robot_ready", &p.robot_ready}}) {
+      if (in->enabled && !used.insert({in->table, in->address}).second) {
+        o.bad(std::string(key) + ".address",
+              "another input uses " + in->table + " " + std::to_string(in->address));
+      }
+    }
+    if (!p.door_closed.enabled && !p.estop_healthy.enabled && !p.robot_ready.enabled) {
+      o.bad("door_closed", "at least one input must be enabled");
+    }
+  });
+  r.object("outputs", false, [&](ObjectReader& o) {
+    read_plc_output(o, "test_running", p.test_running);
+    read_plc_output(o, "alarm", p.alarm);
+    if (p.test_running.enabled && p.alarm.enabled && p.test_running.address == p.alarm.address) {
+      o.bad("alarm.address", "is the test_running coil too");
+    }
+  });
 }
 
 void read_cube(ObjectReader& r, CubeConfig& c) {
@@ -465,6 +531,14 @@ void cross_checks(const Config& c, bool has_plc, Issues& issues) {
   }
   if (c.sim.plc.enabled && !has_plc) {
     issues.add("sim.plc.enabled", "a simulated PLC needs a plc section");
+  }
+  if (c.sim.plc.enabled && has_plc && c.plc->transport != "tcp") {
+    issues.add("plc.modbus.transport", "the simulated PLC is reached over tcp");
+  }
+  if (c.sim.plc.enabled && has_plc && c.plc->transport == "tcp" && !is_loopback(c.plc->host)) {
+    issues.add("plc.modbus.host",
+               "must be a loopback address when sim.plc.enabled (the simulated PLC listens on "
+               "loopback)");
   }
   if (!c.tool.tracker_tool.empty()) {
     bool found = false;

@@ -66,7 +66,9 @@ TEST(ConfigLoader, ShippedFilesAreValid) {
   EXPECT_EQ(sim.robot.rsi.port, 0);
   EXPECT_EQ(sim.tracker.tools.size(), 2U);
   EXPECT_EQ(sim.tool.tracker_tool, "tcp_marker");
-  EXPECT_FALSE(sim.plc);
+  ASSERT_TRUE(sim.plc);
+  EXPECT_TRUE(sim.sim.plc.enabled);
+  EXPECT_EQ(sim.plc->port, 0);
   EXPECT_TRUE(fs::path(sim.daemon.socket_path).is_absolute());
   EXPECT_EQ(fs::path(sim.daemon.socket_path).parent_path(), fs::path(sim.daemon.state_dir));
 
@@ -76,6 +78,9 @@ TEST(ConfigLoader, ShippedFilesAreValid) {
   EXPECT_EQ(cell.daemon.tcp->port, 7420);
   ASSERT_TRUE(cell.plc);
   EXPECT_EQ(cell.plc->host, "192.168.1.30");
+  EXPECT_EQ(cell.plc->transport, "tcp");
+  EXPECT_EQ(cell.plc->estop_healthy.address, 1);
+  EXPECT_EQ(cell.plc->alarm.address, 1);
   EXPECT_EQ(cell.robot.eki.port, 54600);
   EXPECT_EQ(cell.daemon.socket_path, "/run/cellbench/cellbench.sock");
   EXPECT_EQ(cell.test_plan.size(), 6U);
@@ -254,6 +259,60 @@ TEST(ConfigLoader, CrossSectionRules) {
   json sim = sim_doc();
   sim["robot"]["eki"]["host"] = "192.168.1.147";
   EXPECT_TRUE(has_issue(issues_of(sim), "robot.eki.host", "loopback"));
+}
+
+TEST(ConfigLoader, PlcSection) {
+  json doc = sim_doc();
+  doc["plc"] =
+      json::parse(R"({"modbus": {"transport": "rtu", "device": "/dev/ttyUSB1", "baud": 38400,
+      "parity": "N", "stop_bits": 2, "unit_id": 3},
+    "poll_ms": 20, "reconnect_ms": {"min": 50, "max": 800},
+    "inputs": {"door_closed": {"table": "coil", "address": 7, "active_low": true},
+               "robot_ready": {"enabled": false}},
+    "outputs": {"alarm": {"enabled": false}}})");
+  doc["sim"]["plc"]["enabled"] = false;
+  const Config c = parse(doc);
+  ASSERT_TRUE(c.plc);
+  EXPECT_EQ(c.plc->transport, "rtu");
+  EXPECT_EQ(c.plc->device, "/dev/ttyUSB1");
+  EXPECT_EQ(c.plc->baud, 38400);
+  EXPECT_EQ(c.plc->parity, "N");
+  EXPECT_EQ(c.plc->stop_bits, 2);
+  EXPECT_EQ(c.plc->reconnect_max_ms, 800);
+  EXPECT_EQ(c.plc->door_closed.table, "coil");
+  EXPECT_EQ(c.plc->door_closed.address, 7);
+  EXPECT_TRUE(c.plc->door_closed.active_low);
+  EXPECT_TRUE(c.plc->estop_healthy.enabled);
+  EXPECT_EQ(c.plc->estop_healthy.address, 1);
+  EXPECT_FALSE(c.plc->robot_ready.enabled);
+  EXPECT_FALSE(c.plc->alarm.enabled);
+  EXPECT_TRUE(c.plc->test_running.enabled);
+
+  json bad = sim_doc();
+  bad["plc"]["modbus"]["device"] = "/dev/ttyS0";
+  bad["plc"]["inputs"] = {{"estop_healthy", {{"address", 0}}}, {"door", {{"address", 4}}}};
+  bad["plc"]["outputs"] = {{"alarm", {{"address", 0}}}};
+  bad["plc"]["reconnect_ms"] = {{"min", 500}, {"max", 100}};
+  const auto issues = issues_of(bad);
+  EXPECT_TRUE(has_issue(issues, "plc.modbus.device", "only valid with transport \"rtu\""))
+      << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "plc.inputs.estop_healthy.address", "another input uses"))
+      << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "plc.inputs.door", "unknown key")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "plc.outputs.alarm.address", "test_running")) << dump(issues);
+  EXPECT_TRUE(has_issue(issues, "plc.reconnect_ms.max", "at least min")) << dump(issues);
+
+  json remote = sim_doc();
+  remote["plc"]["modbus"]["host"] = "192.168.1.30";
+  EXPECT_TRUE(has_issue(issues_of(remote), "plc.modbus.host", "loopback"));
+  json rtu_sim = sim_doc();
+  rtu_sim["plc"]["modbus"] = {{"transport", "rtu"}, {"device", "/dev/ttyUSB0"}};
+  EXPECT_TRUE(has_issue(issues_of(rtu_sim), "plc.modbus.transport", "over tcp"));
+
+  json debug = sim_doc();
+  debug["daemon"]["debug"] = {{"allow_stall", true}};
+  EXPECT_TRUE(parse(debug).daemon.debug.allow_stall);
+  EXPECT_FALSE(parse(sim_doc()).daemon.debug.allow_stall);
 }
 
 TEST(ConfigLoader, ErrorTextNamesSourceAndPath) {

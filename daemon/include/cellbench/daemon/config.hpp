@@ -21,12 +21,18 @@ struct LogConfig {
   std::string level = "info";  ///< trace, debug, info, warn, error, critical, off
 };
 
+/// Test-only controls (docs/config.md, `daemon.debug`); all off by default.
+struct DebugConfig {
+  bool allow_stall = false;  ///< registers `debug.stall {seconds}`, which blocks the io thread
+};
+
 struct DaemonConfig {
   std::string state_dir;                ///< absolute after loading
   std::string socket_path;              ///< absolute after loading (relative ones: to state_dir)
   bool socket_relative = false;         ///< the file gave the socket relative to state_dir
   std::optional<TcpControlConfig> tcp;  ///< absent: no TCP listener
   LogConfig log;
+  DebugConfig debug;
   int max_clients = 64;                  ///< connections beyond this are refused
   int subscriber_queue_messages = 1024;  ///< per-client outgoing queue bound
   int sample_batch_interval_ms = 200;    ///< storage commit period (at most 200)
@@ -75,12 +81,41 @@ struct TrackerConfig {
   double frame_rate_hz = 60.0;
 };
 
-/// Modbus/TCP cell PLC (used by the cell-integration issue; validated now).
+/// One interlock input of the PLC: a bit that reads 1 when closed (0 with active_low).
+struct PlcInputConfig {
+  bool enabled = true;
+  std::string table = "discrete_input";  ///< discrete_input (function 2) or coil (function 1)
+  int address = 0;                       ///< 0-based protocol address
+  bool active_low = false;
+};
+
+/// A PLC output coil cellbench writes.
+struct PlcOutputConfig {
+  bool enabled = true;
+  int address = 0;
+};
+
+/// The cell PLC over Modbus TCP or RTU: interlock inputs polled every poll_ms, outputs written on
+/// change (docs/config.md, `plc`).
 struct PlcConfig {
-  std::string host;
-  int port = 502;
+  std::string transport = "tcp";  ///< tcp or rtu
+  std::string host;               ///< tcp
+  int port = 502;                 ///< tcp; 0 = the simulated PLC's ephemeral port
+  std::string device;             ///< rtu, e.g. /dev/ttyUSB1
+  int baud = 19200;               ///< rtu
+  std::string parity = "E";       ///< rtu: N, E or O
+  int data_bits = 8;              ///< rtu
+  int stop_bits = 1;              ///< rtu
   int unit_id = 1;
+  int timeout_ms = 200;  ///< response timeout; a PLC silent this long counts as down (open)
   int poll_ms = 50;
+  int reconnect_min_ms = 100;   ///< first retry after a link failure
+  int reconnect_max_ms = 5000;  ///< back-off doubles up to this
+  PlcInputConfig door_closed{true, "discrete_input", 0, false};
+  PlcInputConfig estop_healthy{true, "discrete_input", 1, false};
+  PlcInputConfig robot_ready{true, "discrete_input", 2, false};
+  PlcOutputConfig test_running{true, 0};
+  PlcOutputConfig alarm{true, 1};
 };
 
 /// ISO 9283 test cube (axis-parallel in the robot base frame).
