@@ -3,6 +3,8 @@ find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
 # config/sim.json is compiled into the daemon as its default configuration.
 set(CELLBENCH_SIM_JSON_FILE ${PROJECT_SOURCE_DIR}/config/sim.json)
@@ -14,13 +16,17 @@ file(GLOB DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
 cellbench_add_library(daemon
   SOURCES ${DAEMON_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp
   PUBLIC_DEPS Threads::Threads
-  PRIVATE_DEPS nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog SQLite::SQLite3)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog SQLite::SQLite3
+               PkgConfig::LIBSYSTEMD)
 # Asio is used header-only; one io_context thread, no Boost.System library needed.
 target_compile_definitions(cellbench_daemon PRIVATE BOOST_ASIO_NO_DEPRECATED)
 
+add_subdirectory(interlocks)
+
 add_executable(cellbenchd cellbenchd_main.cpp)
-target_link_libraries(cellbenchd PRIVATE cellbench::options cellbench::daemon CLI11::CLI11
-                                         spdlog::spdlog)
+target_link_libraries(cellbenchd PRIVATE cellbench::options cellbench::daemon
+                                         cellbench::interlocks CLI11::CLI11 spdlog::spdlog
+                                         PkgConfig::LIBSYSTEMD)
 install(TARGETS cellbenchd RUNTIME DESTINATION bin)
 
 add_subdirectory(cli)

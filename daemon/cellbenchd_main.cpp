@@ -1,9 +1,13 @@
 // cellbenchd: the test-cell daemon. See docs/config.md and docs/api.md.
 #include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/sinks/systemd_sink.h>
 #include <spdlog/spdlog.h>
+#include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
 #include <csignal>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -11,7 +15,11 @@
 #include "cellbench/daemon/config_error.hpp"
 #include "cellbench/daemon/config_loader.hpp"
 #include "cellbench/daemon/daemon.hpp"
+#include "cellbench/daemon/debug_methods.hpp"
+#include "cellbench/daemon/service_watchdog.hpp"
 #include "cellbench/daemon/storage_error.hpp"
+#include "cellbench/daemon/systemd_notifier.hpp"
+#include "cellbench/interlocks/cell_interlocks.hpp"
 
 namespace {
 
@@ -19,6 +27,30 @@ constexpr int kExitOk = 0;
 constexpr int kExitUsage = 2;
 constexpr int kExitUnavailable = 69;  // EX_UNAVAILABLE: cannot open storage or bind the sockets
 constexpr int kExitSoftware = 70;
+
+/// True when stderr is the journal stream systemd connected (JOURNAL_STREAM is "dev:inode").
+bool stderr_is_journal() {
+  const char* js = std::getenv("JOURNAL_STREAM");  // NOLINT(concurrency-mt-unsafe): at start
+  if (js == nullptr) return false;
+  struct stat st {};
+  if (fstat(2, &st) != 0) return false;
+  unsigned long long dev = 0;
+  unsigned long long ino = 0;
+  if (std::sscanf(js, "%llu:%llu", &dev, &ino) != 2) return false;
+  return dev == static_cast<unsigned long long>(st.st_dev) &&
+         ino == static_cast<unsigned long long>(st.st_ino);
+}
+
+/// Under systemd: the journal, with syslog priorities per level; otherwise stderr.
+std::shared_ptr<spdlog::logger> make_logger(const std::string& target) {
+  if (target == "journal" || (target == "auto" && stderr_is_journal())) {
+    auto sink = std::make_shared<spdlog::sinks::systemd_sink_mt>("cellbenchd");
+    return std::make_shared<spdlog::logger>("cellbenchd", sink);
+  }
+  auto logger = spdlog::stderr_color_mt("cellbenchd");
+  logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+  return logger;
+}
 
 int run(int argc, char** argv) {
   CLI::App app{"cellbenchd: robot test-cell measurement daemon", "cellbenchd"};
@@ -31,6 +63,10 @@ int run(int argc, char** argv) {
   app.add_flag("--check", check, "validate the configuration and exit (0 ok, 78 bad)");
   app.add_option("--state-dir", state_dir, "override daemon.state_dir");
   app.add_option("--socket", socket, "override daemon.socket");
+  std::string log_target = "auto";
+  app.add_option("--log", log_target, "log to: auto (journal under systemd), console, journal")
+      ->check(CLI::IsMember({"auto", "console", "journal"}))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -56,15 +92,38 @@ int run(int argc, char** argv) {
     return kExitOk;
   }
 
-  // Console logging to stderr; journald comes with the systemd integration.
-  auto logger = spdlog::stderr_color_mt("cellbenchd");
-  logger->set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+  auto logger = make_logger(log_target);
   // A client that disconnects mid-write must not kill the daemon.
   std::signal(SIGPIPE, SIG_IGN);
+  const cellbench::daemon::SystemdNotifier notifier;
   try {
     cellbench::daemon::Daemon daemon(std::move(config), {true, logger});
+    cellbench::interlocks::CellInterlocks interlocks(daemon);
+    interlocks.on_open([&notifier](const std::string& reason) {
+      notifier.status("running; interlock open: " + reason);
+    });
+    interlocks.on_close([&notifier] { notifier.status("running; interlocks closed"); });
+    cellbench::daemon::ServiceWatchdog watchdog(daemon, notifier);
+    cellbench::daemon::register_debug_methods(daemon);
+    daemon.on_stopping([&notifier] { notifier.stopping("stopping"); });
+    // Destroyed first: the io thread (status providers, watchdog timer) ends before the
+    // components it uses, also when something below throws.
+    struct StopDaemonFirst {
+      explicit StopDaemonFirst(cellbench::daemon::Daemon& daemon) : d(daemon) {}
+      cellbench::daemon::Daemon& d;
+      StopDaemonFirst(const StopDaemonFirst&) = delete;
+      StopDaemonFirst& operator=(const StopDaemonFirst&) = delete;
+      ~StopDaemonFirst() {
+        d.request_stop();
+        d.wait();
+      }
+    } stop_daemon_first{daemon};
     daemon.start();
+    interlocks.start();
+    watchdog.start();
+    notifier.ready("running; control socket " + daemon.config().daemon.socket_path);
     daemon.wait();
+    interlocks.stop();
   } catch (const cellbench::daemon::StorageError& e) {
     logger->critical("{}", e.what());
     return kExitUnavailable;

@@ -181,6 +181,7 @@ class Daemon::Impl {
   }
 
   void shutdown_on_io_thread() {
+    for (const auto& f : stopping_hooks_) f();
     try {
       runs_->interrupt("the daemon was shut down");
     } catch (const std::exception& e) {
@@ -388,6 +389,7 @@ class Daemon::Impl {
   std::unique_ptr<RunManager> runs_;
   std::unique_ptr<ControlServer> control_;
   std::map<std::string, std::function<json()>> status_sections_;
+  std::vector<std::function<void()>> stopping_hooks_;
   std::atomic<bool> stop_requested_{false};
   std::thread thread_;
 };
@@ -416,5 +418,9 @@ void Daemon::publish(const std::string& topic, const nlohmann::json& params) {
 void Daemon::add_status_section(const std::string& name, std::function<nlohmann::json()> provider) {
   impl_->status_sections_[name] = std::move(provider);
 }
+void Daemon::on_stopping(std::function<void()> f) {
+  impl_->stopping_hooks_.push_back(std::move(f));
+}
+std::shared_ptr<spdlog::logger> Daemon::logger() const { return impl_->log_; }
 
 }  // namespace cellbench::daemon

@@ -43,3 +43,10 @@ cellbench_add_test(daemon_line_framer_test
 cellbench_add_test(daemon_run_manager_test
   SOURCES run_manager_test.cpp
   LIBS cellbench::daemon)
+
+cellbench_add_test(daemon_cell_interlocks_test
+  SOURCES cell_interlocks_test.cpp
+  LIBS cellbench::interlocks cellbench::daemon cellbench::sim_plc nlohmann_json::nlohmann_json
+       spdlog::spdlog)
+target_compile_definitions(daemon_cell_interlocks_test PRIVATE
+                           CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
