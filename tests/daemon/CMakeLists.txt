@@ -50,3 +50,11 @@ cellbench_add_test(daemon_cell_interlocks_test
        spdlog::spdlog)
 target_compile_definitions(daemon_cell_interlocks_test PRIVATE
                            CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+cellbench_add_test(daemon_systemd_notify_test
+  SOURCES systemd_notify_test.cpp
+  LIBS cellbench::daemon nlohmann_json::nlohmann_json)
+target_compile_definitions(daemon_systemd_notify_test PRIVATE
+                           CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+                           CELLBENCHD="$<TARGET_FILE:cellbenchd>")
+add_dependencies(daemon_systemd_notify_test cellbenchd)
