@@ -33,6 +33,7 @@ add_subdirectory(drivers)
 add_subdirectory(daemon)
 add_subdirectory(config)
 add_subdirectory(systemd)
+include(cmake/CellbenchPackaging.cmake)
 
 if(CELLBENCH_BUILD_TESTS)
   enable_testing()

@@ -11,3 +11,8 @@ cellbench_add_library(kuka
           src/latency_histogram.cpp src/rsi_link.cpp src/xml_record_splitter.cpp
           src/eki_messages.cpp src/eki_client.cpp
   PRIVATE_DEPS Boost::headers spdlog::spdlog pugixml::pugixml Threads::Threads)
+
+# The controller-side files go to the cell PC too (copied to the KRC from there, krc/INSTALL.md).
+install(FILES krc/cellbench.src krc/cellbench.dat krc/CellbenchEki.xml krc/cellbench_rsi_ethernet.xml
+              krc/INSTALL.md
+        DESTINATION share/cellbench/krc)
