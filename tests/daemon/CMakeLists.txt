@@ -58,3 +58,9 @@ target_compile_definitions(daemon_systemd_notify_test PRIVATE
                            CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
                            CELLBENCHD="$<TARGET_FILE:cellbenchd>")
 add_dependencies(daemon_systemd_notify_test cellbenchd)
+# Measurement components (synthetic, seeded data; synthetic_measurements.hpp).
+foreach(unit cell_calibration calibration_solver)
+  cellbench_add_test(daemon_${unit}_test
+    SOURCES ${unit}_test.cpp
+    LIBS cellbench::daemon cellbench::calib nlohmann_json::nlohmann_json)
+endforeach()
