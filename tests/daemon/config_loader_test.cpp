@@ -338,6 +338,7 @@ TEST(ConfigLoader, DeviceLayerKeysAreValidated) {
   far["sim"]["truth"]["T_tracker_robot"]["t_mm"] = {0.0, 0.0, 0.0};
   const auto fi = issues_of(far);
   EXPECT_TRUE(has_issue(fi, "sim.tracker.volume", "outside the volume")) << dump(fi);
+}
 
 TEST(ConfigLoader, PlcSection) {
   json doc = sim_doc();
