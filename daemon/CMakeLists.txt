@@ -13,10 +13,12 @@ configure_file(src/embedded_config.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_c
 file(GLOB DAEMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 cellbench_add_library(daemon
   SOURCES ${DAEMON_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp
-  PUBLIC_DEPS Threads::Threads
+  PUBLIC_DEPS Threads::Threads cellbench::iso9283
   PRIVATE_DEPS nlohmann_json::nlohmann_json Boost::headers spdlog::spdlog SQLite::SQLite3)
 # Asio is used header-only; one io_context thread, no Boost.System library needed.
 target_compile_definitions(cellbench_daemon PRIVATE BOOST_ASIO_NO_DEPRECATED)
+
+add_subdirectory(orchestrator)
 
 add_executable(cellbenchd cellbenchd_main.cpp)
 target_link_libraries(cellbenchd PRIVATE cellbench::options cellbench::daemon CLI11::CLI11

@@ -441,6 +441,30 @@ void read_sim(ObjectReader& r, SimConfig& s) {
   r.number("time_scale", s.time_scale, false, 0.0, 100.0, true);
 }
 
+void read_run(ObjectReader& r, RunConfig& run) {
+  r.object("settling", false, [&](ObjectReader& s) {
+    s.number("tolerance_mm", run.settling.tolerance_mm, false, 0.0, 100.0, true);
+    s.number("window_s", run.settling.window_s, false, 0.0, 60.0, true);
+    s.number("timeout_s", run.settling.timeout_s, false, 0.0, 3600.0, true);
+  });
+  r.number("measure_window_s", run.measure_window_s, false, 0.0, 600.0, true);
+  r.number("connect_timeout_s", run.connect_timeout_s, false, 0.0, 3600.0, true);
+  r.number("move_timeout_s", run.move_timeout_s, false, 0.0, 3600.0, true);
+  r.boolean("auto_resume", run.auto_resume, false);
+  r.number("path_velocity_mm_s", run.path_velocity_mm_s, false, 0.0, 10000.0, true);
+  r.vec3("orientation_abc_deg", run.orientation_abc_deg, false, 360.0);
+  r.object("calibration", false, [&](ObjectReader& c) {
+    c.integer("poses", run.calibration.poses, false, 6, 1000);
+    c.number("tilt_deg", run.calibration.tilt_deg, false, 0.0, 60.0, true);
+    c.number("twist_deg", run.calibration.twist_deg, false, 0.0, 180.0);
+    c.unsigned_int("seed", run.calibration.seed, false);
+  });
+  r.object("validation", false, [&](ObjectReader& v) {
+    v.integer("poses", run.validation.poses, false, 6, 1000);
+    v.number("tolerance_mm", run.validation.tolerance_mm, false, 0.0, 100.0, true);
+  });
+}
+
 /// Rules across sections (each names the key that has to change).
 void cross_checks(const Config& c, bool has_plc, Issues& issues) {
   if (c.robot.rsi.port == 0 && !c.sim.krc.enabled) {
@@ -598,6 +622,7 @@ Config parse_config(std::string_view json_text, const std::string& source_name,
     root.object("tool", true, [&](ObjectReader& r) { read_tool(r, c.tool); });
     read_test_plan(root, c.test_plan);
     root.object("sim", false, [&](ObjectReader& r) { read_sim(r, c.sim); });
+    root.object("run", false, [&](ObjectReader& r) { read_run(r, c.run); });
     root.get("comment", false);  // free text, ignored
   }
   if (issues.list.empty()) cross_checks(c, has_plc, issues);

@@ -2,6 +2,7 @@
 
 // Checked access to JSON-RPC params for the method handlers (internal).
 
+#include <cmath>
 #include <cstdint>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
@@ -50,6 +51,44 @@ class RpcParams {
     return v->get<std::string>();
   }
 
+  /// A finite number in [lo, hi] (or (lo, hi] when lo_open).
+  std::optional<double> number(std::string_view key, double lo, double hi, bool required,
+                               bool lo_open = false) const {
+    const auto* v = find(key, required);
+    if (v == nullptr) return std::nullopt;
+    const double d = v->is_number() ? v->get<double>() : 0.0;
+    if (!v->is_number() || !(lo_open ? d > lo : d >= lo) || !(d <= hi)) {
+      throw invalid("'" + std::string(key) + "' must be a number in " + (lo_open ? "(" : "[") +
+                    trim(lo) + ", " + trim(hi) + "], got " + v->dump());
+    }
+    return d;
+  }
+
+  std::optional<bool> boolean(std::string_view key, bool required) const {
+    const auto* v = find(key, required);
+    if (v == nullptr) return std::nullopt;
+    if (!v->is_boolean()) throw invalid("'" + std::string(key) + "' must be true or false");
+    return v->get<bool>();
+  }
+
+  /// An array of exactly `n` finite numbers, each within [-limit, limit].
+  std::optional<std::vector<double>> numbers(std::string_view key, std::size_t n, double limit,
+                                             bool required) const {
+    const auto* v = find(key, required);
+    if (v == nullptr) return std::nullopt;
+    const std::string what =
+        "'" + std::string(key) + "' must be an array of " + std::to_string(n) + " numbers";
+    if (!v->is_array() || v->size() != n) throw invalid(what + ", got " + v->dump());
+    std::vector<double> out;
+    for (const auto& e : *v) {
+      if (!e.is_number() || !(std::abs(e.get<double>()) <= limit)) {
+        throw invalid(what + " within +-" + trim(limit) + ", got " + v->dump());
+      }
+      out.push_back(e.get<double>());
+    }
+    return out;
+  }
+
   std::optional<std::vector<std::string>> strings(std::string_view key, bool required) const {
     const auto* v = find(key, required);
     if (v == nullptr) return std::nullopt;
@@ -60,6 +99,16 @@ class RpcParams {
       out.push_back(e.get<std::string>());
     }
     return out;
+  }
+
+  static std::string trim(double v) {
+    std::string s = std::to_string(v);
+    while (s.find('.') != std::string::npos && (s.back() == '0' || s.back() == '.')) {
+      const bool dot = s.back() == '.';
+      s.pop_back();
+      if (dot) break;
+    }
+    return s;
   }
 
   static RpcError invalid(const std::string& why) {

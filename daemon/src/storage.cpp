@@ -624,6 +624,16 @@ std::optional<CalibrationRecord> Storage::get_calibration(std::int64_t id) const
   });
 }
 
+std::optional<CalibrationRecord> Storage::latest_calibration() const {
+  return impl_->read([&](const Db& db) -> std::optional<CalibrationRecord> {
+    Stmt s(db,
+           "SELECT id, run_id, kind, created_at_us, result_json FROM calibrations ORDER BY id DESC "
+           "LIMIT 1");
+    if (!s.step()) return std::nullopt;
+    return CalibrationRecord{s.i64(0), s.opt_i64(1), s.text(2), s.i64(3), s.text(4)};
+  });
+}
+
 std::optional<ConfigSnapshotRecord> Storage::get_config_snapshot(std::int64_t id) const {
   return impl_->read([&](const Db& db) -> std::optional<ConfigSnapshotRecord> {
     Stmt s(db, "SELECT id, created_at_us, source, config_json FROM config_snapshots WHERE id=?1");

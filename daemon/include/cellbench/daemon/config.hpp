@@ -119,6 +119,40 @@ struct SimConfig {
   double time_scale = 1.0;  ///< > 1 runs the simulated world faster than real time
 };
 
+/// Run orchestration (the `run` section). Durations are in program seconds (divided by the
+/// simulation time scale on a simulated cell).
+struct RunSettlingConfig {
+  double tolerance_mm = 0.05;  ///< RMS distance of the marker from its window mean (3D)
+  double window_s = 0.5;       ///< sliding window the spread is computed over
+  double timeout_s = 20.0;     ///< no stabilisation within this time after arrival fails the run
+};
+
+struct RunCalibrationConfig {
+  int poses = 24;           ///< poses of a base/tool/joint calibration run
+  double tilt_deg = 20.0;   ///< max flange tilt about x/y
+  double twist_deg = 45.0;  ///< max rotation about the flange z axis
+  unsigned seed = 1;        ///< pose set seed (overridable per request)
+};
+
+struct RunValidationConfig {
+  int poses = 8;               ///< held-out stationary poses
+  double tolerance_mm = 0.03;  ///< pass if every per-axis error is within +- this
+};
+
+struct RunConfig {
+  RunSettlingConfig settling;
+  double measure_window_s = 1.0;      ///< both streams averaged over this window after settling
+  double connect_timeout_s = 30.0;    ///< waiting for the links in `connecting`
+  double move_timeout_s = 120.0;      ///< a move not reported within this time fails the run
+  bool auto_resume = true;            ///< resume a run paused by a lost link when it is back
+  double path_velocity_mm_s = 250.0;  ///< LIN path velocity at velocity_percent 100
+  /// Flange orientation (KUKA A, B, C deg) held during the ISO 9283 programs; calibration poses
+  /// vary about it.
+  std::array<double, 3> orientation_abc_deg{0.0, 90.0, 0.0};
+  RunCalibrationConfig calibration;
+  RunValidationConfig validation;
+};
+
 struct Config {
   DaemonConfig daemon;
   RobotConfig robot;
@@ -128,6 +162,7 @@ struct Config {
   ToolConfig tool;
   std::vector<TestPlanEntry> test_plan;
   SimConfig sim;
+  RunConfig run;
   std::string source;          ///< file name or "<embedded sim.json>"
   std::string effective_json;  ///< the validated document with overrides applied (for snapshots)
 };

@@ -17,6 +17,7 @@ inline constexpr int kNotFound = -32004;           ///< e.g. runs.get of an unkn
 inline constexpr int kNoActiveRun = -32010;        ///< run.pause/resume/abort without a run
 inline constexpr int kInvalidTransition = -32011;  ///< the run state machine refused the event
 inline constexpr int kBusy = -32012;               ///< a run is already active
+inline constexpr int kNoCalibration = -32013;      ///< a test needs a calibration: calibrate first
 }  // namespace rpc_code
 
 /// Thrown by method handlers; becomes the JSON-RPC error object of the response.

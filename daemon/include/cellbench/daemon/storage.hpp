@@ -76,6 +76,8 @@ class Storage {
   std::optional<RunRecord> get_run(std::int64_t id) const;
   std::vector<RunTransitionRecord> run_transitions(std::int64_t run_id) const;
   std::optional<CalibrationRecord> get_calibration(std::int64_t id) const;
+  /// The newest stored calibration (highest id), of any kind.
+  std::optional<CalibrationRecord> latest_calibration() const;
   std::optional<ConfigSnapshotRecord> get_config_snapshot(std::int64_t id) const;
   std::vector<ResultRecord> results(std::int64_t run_id) const;
   std::int64_t count_robot_samples(std::int64_t run_id) const;
