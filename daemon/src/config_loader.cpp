@@ -448,6 +448,8 @@ void read_run(ObjectReader& r, RunConfig& run) {
     s.number("timeout_s", run.settling.timeout_s, false, 0.0, 3600.0, true);
   });
   r.number("measure_window_s", run.measure_window_s, false, 0.0, 600.0, true);
+  r.number("dwell_s", run.dwell_s, false, 0.0, 600.0);
+  r.number("settle_dwell_s", run.settle_dwell_s, false, 0.0, 600.0);
   r.number("connect_timeout_s", run.connect_timeout_s, false, 0.0, 3600.0, true);
   r.number("move_timeout_s", run.move_timeout_s, false, 0.0, 3600.0, true);
   r.boolean("auto_resume", run.auto_resume, false);

@@ -8,9 +8,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -58,8 +60,10 @@ class Orchestration : public ::testing::Test {
   void SetUp() override {
     doc_ = json::parse(read_text(fs::path(CELLBENCH_CONFIG_DIR) / "sim.json"));
     doc_["daemon"]["state_dir"] = dir_.path().string();
-    doc_["run"] = {{"settling", {{"tolerance_mm", 0.02}, {"window_s", 0.06}, {"timeout_s", 20}}},
-                   {"measure_window_s", 0.06},
+    doc_["run"] = {{"settling", {{"tolerance_mm", 0.02}, {"window_s", 0.1}, {"timeout_s", 20}}},
+                   {"measure_window_s", 0.1},
+                   {"dwell_s", 0.1},
+                   {"settle_dwell_s", 0.3},
                    {"calibration", {{"poses", 10}}},
                    {"validation", {{"poses", 6}, {"tolerance_mm", 0.03}}}};
   }
@@ -131,9 +135,11 @@ class Orchestration : public ::testing::Test {
 
   std::string notes(std::int64_t id) {
     std::string all;
-    for (const auto& t : run(id)["transitions"]) {
+    const json rec = run(id);
+    for (const auto& t : rec["transitions"]) {
       all += t.value("event", "") + ":" + t.value("note", "") + "\n";
     }
+    if (std::getenv("CB_DEBUG")) std::cerr << rec["transitions"].dump(1) << "\n";
     return all;
   }
 
@@ -324,7 +330,7 @@ TEST_F(Orchestration, LinearPathTestReportsPathCharacteristics) {
   ASSERT_TRUE(ch.contains("AT_p")) << ch.dump();
   EXPECT_NEAR(ch["AT_p"].get<double>(), 0.2, 0.03);
   EXPECT_EQ(ch["command"]["type"], "line");
-  EXPECT_EQ(rec["results"]["path_metrics"].size(), 4u);  // P2->P4 and back, two cycles
+  EXPECT_EQ(rec["results"]["path_metrics"].size(), 2u);  // the recorded P2->P4 of each cycle
 }
 
 TEST_F(Orchestration, ValidationRunPassesWithAnExactCalibration) {

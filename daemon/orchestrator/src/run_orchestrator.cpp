@@ -1137,6 +1137,8 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
     po.abc_deg = Eigen::Vector3d(abc[0], abc[1], abc[2]);
     po.velocity_percent = velocity_percent;
     po.rated_velocity_mm_s = o_.run.path_velocity_mm_s;
+    po.dwell_s = o_.run.dwell_s;
+    po.settle_dwell_s = o_.run.settle_dwell_s;
     if (cycles > 0) {
       po.pose_cycles = static_cast<std::size_t>(cycles);
       po.dynamic_cycles = static_cast<std::size_t>(cycles);

@@ -141,10 +141,12 @@ struct RunValidationConfig {
 
 struct RunConfig {
   RunSettlingConfig settling;
-  double measure_window_s = 1.0;      ///< both streams averaged over this window after settling
-  double connect_timeout_s = 30.0;    ///< waiting for the links in `connecting`
-  double move_timeout_s = 120.0;      ///< a move not reported within this time fails the run
-  bool auto_resume = true;            ///< resume a run paused by a lost link when it is back
+  double measure_window_s = 1.0;    ///< both streams averaged over this window after settling
+  double dwell_s = 1.0;             ///< least time at a measured ISO pose, from arrival (ISO dwell)
+  double settle_dwell_s = 3.0;      ///< dwell of the stabilisation / posing-time recordings
+  double connect_timeout_s = 30.0;  ///< waiting for the links in `connecting`
+  double move_timeout_s = 120.0;    ///< a move not reported within this time fails the run
+  bool auto_resume = true;          ///< resume a run paused by a lost link when it is back
   double path_velocity_mm_s = 250.0;  ///< LIN path velocity at velocity_percent 100
   /// Flange orientation (KUKA A, B, C deg) held during the ISO 9283 programs; calibration poses
   /// vary about it.
