@@ -44,8 +44,23 @@ cellbench_add_test(daemon_run_manager_test
   SOURCES run_manager_test.cpp
   LIBS cellbench::daemon)
 
+cellbench_add_test(daemon_cell_interlocks_test
+  SOURCES cell_interlocks_test.cpp
+  LIBS cellbench::interlocks cellbench::daemon cellbench::sim_plc nlohmann_json::nlohmann_json
+       spdlog::spdlog)
+target_compile_definitions(daemon_cell_interlocks_test PRIVATE
+                           CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+cellbench_add_test(daemon_systemd_notify_test
+  SOURCES systemd_notify_test.cpp
+  LIBS cellbench::daemon nlohmann_json::nlohmann_json)
+target_compile_definitions(daemon_systemd_notify_test PRIVATE
+                           CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+                           CELLBENCHD="$<TARGET_FILE:cellbenchd>")
+add_dependencies(daemon_systemd_notify_test cellbenchd)
 # Measurement components (synthetic, seeded data; synthetic_measurements.hpp).
-foreach(unit cell_calibration calibration_solver)
+foreach(unit cell_calibration calibration_solver validation_report online_calibration_monitor
+        path_metrics latency_estimator)
   cellbench_add_test(daemon_${unit}_test
     SOURCES ${unit}_test.cpp
     LIBS cellbench::daemon cellbench::calib nlohmann_json::nlohmann_json)

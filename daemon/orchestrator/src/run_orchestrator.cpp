@@ -201,6 +201,26 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
     d_.runs().set_driver(this);
   }
 
+  void set_motion_permit(std::function<std::string()> f) { permit_ = std::move(f); }
+  void on_run_state(std::function<void(bool, bool)> cb) { run_state_cb_ = std::move(cb); }
+
+  void interlock_open(const std::string& reason) {
+    if (shutdown_) return;
+    robot_.stop();
+    daemon::Daemon* d = &d_;
+    d_.post([d, reason] {
+      auto& rm = d->runs();
+      const auto cur = rm.current();
+      if (!rm.active() || !cur || cur->state == RunState::kPaused) return;
+      try {
+        (void)rm.apply(RunEvent::kPause, "interlock open: " + reason);
+      } catch (const std::exception&) {
+      }
+    });
+  }
+
+  [[nodiscard]] std::string motion_refused() const { return permit_ ? permit_() : std::string(); }
+
   void start() {
     std::lock_guard lock(m_);
     if (worker_.joinable() || shutdown_) return;
@@ -245,6 +265,14 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
     }
     cv_.notify_all();
     if (stop_robot) robot_.stop();
+    if (run_state_cb_) {
+      bool alarm = t.to == RunState::kFailed;
+      {
+        std::lock_guard lock(m_);
+        alarm = alarm || alarmed_;
+      }
+      run_state_cb_(!daemon::is_terminal(t.to), alarm);
+    }
   }
 
   json rpc_calibrate(const json& params) {
@@ -335,6 +363,7 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
       std::lock_guard lock(m_);
       run_id_ = id;
       busy_ = true;
+      alarmed_ = false;
       paused_ = false;
       ended_ = false;
       link_pause_ = false;
@@ -468,8 +497,11 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
     bool ended_normally = false;
     try {
       if (job.type != JobType::kCalibrate && job.calibration) {
-        ctx.monitor = std::make_unique<daemon::OnlineCalibrationMonitor>(
-            *job.calibration, daemon::OnlineMonitorOptions{});
+        // The innovation scale: what the calibration itself could not fit (its residual RMS,
+        // which includes the robot's own pose errors), at least the tracker's noise.
+        daemon::OnlineMonitorOptions mo;
+        mo.noise_mm = std::max(mo.noise_mm, job.calibration->rms_mm / std::sqrt(3.0));
+        ctx.monitor = std::make_unique<daemon::OnlineCalibrationMonitor>(*job.calibration, mo);
         if (job.calibration->id) d_.storage().set_run_calibration(job.run_id, *job.calibration->id);
       }
       connect();
@@ -627,7 +659,7 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
         if (!paused_) return;
         auto_resume = link_pause_ && o_.run.auto_resume;
       }
-      if (auto_resume && links_up()) {
+      if (auto_resume && links_up() && motion_refused().empty()) {
         const std::int64_t t = now_us();
         if (up_since < 0) up_since = t;
         if (t - up_since >= kLinkStableUs) {
@@ -730,6 +762,9 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
   }
 
   void do_move(const kuka::MoveCommand& cmd, const std::string& label) {
+    if (const std::string why = motion_refused(); !why.empty()) {
+      throw LinkLost{"interlock open: " + why, false};
+    }
     auto slot = std::make_shared<MoveSlot>();
     try {
       robot_.move(cmd, [slot](const daemon::MoveOutcome& o) {
@@ -914,6 +949,8 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
       row.commanded = {s.target_mp.x(), s.target_mp.y(), s.target_mp.z(),
                        s.abc_deg.x(),   s.abc_deg.y(),   s.abc_deg.z()};
       row.attained = {p.x(), p.y(), p.z(), m.pose_robot[3], m.pose_robot[4], m.pose_robot[5]};
+      row.label = s.label;
+      row.direction = s.direction;
       if (s.cycle > 0 && !d_.storage().enqueue(row)) {
         log_->warn("run {}: storage queue full, attained pose {} cycle {} not stored",
                    ctx_->job.run_id, s.label, s.cycle);
@@ -946,6 +983,10 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
                          {"chi2", u.chi2},
                          {"state", u.state}};
         ctx_->alarms.push_back(alarm);
+        {
+          std::lock_guard lock(m_);
+          alarmed_ = true;
+        }
         log_->warn("run {}: calibration drift alarm at {} (cycle {}): {}", ctx_->job.run_id,
                    s.label, s.cycle, u.reason);
         d_.publish("metrics",
@@ -1507,6 +1548,9 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
   bool paused_ = false;
   bool ended_ = false;
   bool link_pause_ = false;
+  bool alarmed_ = false;
+  std::function<std::string()> permit_;
+  std::function<void(bool, bool)> run_state_cb_;
   std::string pause_reason_;
   RunState state_ = RunState::kConnecting;
   std::string phase_ = "idle";
@@ -1526,6 +1570,13 @@ RunOrchestrator::RunOrchestrator(daemon::Daemon& daemon, daemon::RobotPort& robo
 RunOrchestrator::~RunOrchestrator() { stop(); }
 
 void RunOrchestrator::start() { impl_->start(); }
+void RunOrchestrator::set_motion_permit(std::function<std::string()> open_reason) {
+  impl_->set_motion_permit(std::move(open_reason));
+}
+void RunOrchestrator::on_run_state(std::function<void(bool, bool)> cb) {
+  impl_->on_run_state(std::move(cb));
+}
+void RunOrchestrator::interlock_open(const std::string& reason) { impl_->interlock_open(reason); }
 void RunOrchestrator::stop() { impl_->stop(); }
 
 void RunOrchestrator::on_transition(std::int64_t run_id, const daemon::RunTransition& transition) {

@@ -1,9 +1,11 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
+#include <string>
 
 #include "cellbench/daemon/cell_calibration.hpp"
 #include "cellbench/daemon/run_driver.hpp"
@@ -38,6 +40,15 @@ class RunOrchestrator final : public daemon::RunDriver {
   ~RunOrchestrator() override;
   RunOrchestrator(const RunOrchestrator&) = delete;
   RunOrchestrator& operator=(const RunOrchestrator&) = delete;
+
+  /// Before start(): `open_reason()` returns "" when motion is permitted (interlocks closed), else
+  /// why not; checked before every move (a refused move pauses the run, never auto-resumed).
+  void set_motion_permit(std::function<std::string()> open_reason);
+  /// Before start(): called on the io thread after every transition of a run (running = not
+  /// terminal, alarm = the run raised a drift alarm or failed), e.g. for the PLC outputs.
+  void on_run_state(std::function<void(bool running, bool alarm)> cb);
+  /// Any thread (an interlock opened): stops the robot at once and pauses the active run.
+  void interlock_open(const std::string& reason);
 
   /// Starts the worker thread (idempotent).
   void start();
