@@ -21,6 +21,7 @@
 #include "cellbench/daemon/storage_error.hpp"
 #include "cellbench/daemon/systemd_notifier.hpp"
 #include "cellbench/interlocks/cell_interlocks.hpp"
+#include "cellbench/orchestrator/run_orchestrator.hpp"
 
 namespace {
 
@@ -104,7 +105,16 @@ int run(int argc, char** argv) {
     // Destroyed before the daemon: links first, then the simulated cell.
     cellbench::cell::CellDevices devices(daemon);
     cellbench::interlocks::CellInterlocks interlocks(daemon);
-    interlocks.on_open([&notifier](const std::string& reason) {
+    // The run orchestrator measures with the device layer's ports; an open interlock stops the
+    // robot and pauses the run, and no motion is commanded while one is open.
+    cellbench::orchestrator::RunOrchestrator orchestrator(
+        daemon, devices.robot(), devices.tracker(),
+        cellbench::orchestrator::OrchestratorOptions::from_config(daemon.config()));
+    orchestrator.set_motion_permit([&interlocks] { return interlocks.open_reason(); });
+    orchestrator.on_run_state(
+        [&interlocks](bool running, bool alarm) { interlocks.set_run_state(running, alarm); });
+    interlocks.on_open([&notifier, &orchestrator](const std::string& reason) {
+      orchestrator.interlock_open(reason);
       notifier.status("running; interlock open: " + reason);
     });
     interlocks.on_close([&notifier] { notifier.status("running; interlocks closed"); });
@@ -125,10 +135,12 @@ int run(int argc, char** argv) {
     } stop_daemon_first{daemon};
     devices.start();
     daemon.start();
+    orchestrator.start();
     interlocks.start();
     watchdog.start();
     notifier.ready("running; control socket " + daemon.config().daemon.socket_path);
     daemon.wait();
+    orchestrator.stop();
     interlocks.stop();
     devices.stop();
   } catch (const cellbench::daemon::StorageError& e) {
