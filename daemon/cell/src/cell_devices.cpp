@@ -52,10 +52,6 @@ json tracker_observation_json(const daemon::TrackerObservation& o) {
               {"rms_mm", o.rms_mm}};
 }
 
-const char* rsi_state_name(sim_krc::RsiSenderState s) {
-  return sim_krc::to_string(s).data();  // to_string returns literals (NUL-terminated)
-}
-
 /// Strict reader of the sim.* method params (the core's RpcParams is private to the daemon).
 class Params {
  public:
@@ -364,12 +360,11 @@ class CellDevices::Impl {
       k["eki_port"] = host->eki_port();
       k["t_sim_s"] = krc->now_s();
       k["rsi_restarts"] = host->rsi_restarts();
-      if (auto* rsi = krc->rsi()) {
-        k["rsi_state"] = rsi_state_name(rsi->state());
-        k["rsi_message"] = rsi->message();
-        k["rsi_sent"] = rsi->counters().sent;
-        k["rsi_late"] = rsi->counters().late;
-      }
+      const auto rsi = host->rsi_snapshot();
+      k["rsi_state"] = rsi.state;
+      k["rsi_message"] = rsi.message;
+      k["rsi_sent"] = rsi.sent;
+      k["rsi_late"] = rsi.late;
     }
     if (auto* tr = host->tracker()) {
       const auto c = tr->counters();

@@ -196,9 +196,11 @@ void NdiTrackerPort::start(std::uint16_t tcp_port) {
       if (!t.srom.empty()) lc.session.tools.push_back({t.srom, 'D'});
     }
     lc.queue_capacity = 16384;
-    // Poll a few times per frame instead of back to back: a new frame is still seen within a
-    // quarter period, and the link does not spin a core on duplicates.
-    lc.poll_interval = std::chrono::microseconds(static_cast<long long>(host_period_s * 1e6 / 4.0));
+    // Poll about four times per frame instead of back to back (at least 1 ms apart, the driver
+    // waits in whole ms): a new frame is still seen within a quarter period at normal rates, and
+    // the link does not spin a core on duplicate replies.
+    lc.poll_interval = std::chrono::microseconds(
+        std::max<long long>(1000, static_cast<long long>(host_period_s * 1e6 / 4.0)));
     m.ndi = std::make_unique<tracker::NdiLink>(factory, lc);
     m.ndi->start();
   }

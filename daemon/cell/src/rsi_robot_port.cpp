@@ -93,6 +93,7 @@ struct RsiRobotPort::Impl {
   kuka::RsiLinkStats rsi_stats_before;  // totals of links closed by pause_rsi()
   std::uint16_t rsi_port = 0;
   bool rsi_paused = false;
+  Steady::time_point rsi_resume_at{};
   bool was_connected = false;
   std::int64_t down_since_us = 0;  // last loss (host µs); connected() waits min_down after it
 
@@ -108,6 +109,7 @@ struct RsiRobotPort::Impl {
     std::vector<std::pair<MoveDone, daemon::MoveOutcome>> finished;
     for (;;) {
       std::optional<double> pause;
+      bool reopen = false;
       {
         std::unique_lock lock(mutex);
         cv.wait_for(lock, std::chrono::milliseconds(1),
@@ -115,8 +117,10 @@ struct RsiRobotPort::Impl {
         if (stop_requested && pending.empty()) break;
         pause = std::exchange(rsi_pause_s, std::nullopt);
         if (pause) rsi_paused = true;
+        reopen = !pause && rsi_paused && Steady::now() >= rsi_resume_at && !stop_requested;
       }
-      if (pause) pause_link(*pause);
+      if (pause) close_link(*pause);
+      if (reopen) reopen_link();
 
       batch.clear();
       while (link && link->try_pop(state)) batch.push_back(observation(state));
@@ -156,34 +160,35 @@ struct RsiRobotPort::Impl {
     }
   }
 
-  /// Consumer thread: closes the link, waits, re-opens it on the same port.
-  void pause_link(double duration_s) {
-    if (link) {
+  /// Consumer thread: closes the link for `duration_s` (the loop re-opens it afterwards and keeps
+  /// resolving moves meanwhile).
+  void close_link(double duration_s) {
+    const std::lock_guard lock(mutex);
+    if (link && link->running()) {
       const auto s = link->stats();
-      {
-        const std::lock_guard lock(mutex);
-        rsi_stats_before.cycles += s.cycles;
-        rsi_stats_before.late += s.late;
-        rsi_stats_before.malformed += s.malformed;
-        rsi_stats_before.ring_overflow += s.ring_overflow;
-        rsi_stats_before.send_errors += s.send_errors;
-        rsi_stats_before.clamped += s.clamped;
-      }
+      rsi_stats_before.cycles += s.cycles;
+      rsi_stats_before.late += s.late;
+      rsi_stats_before.malformed += s.malformed;
+      rsi_stats_before.ring_overflow += s.ring_overflow;
+      rsi_stats_before.send_errors += s.send_errors;
+      rsi_stats_before.clamped += s.clamped;
       link->stop();
     }
-    {
-      std::unique_lock lock(mutex);
-      cv.wait_for(lock, std::chrono::duration<double>(duration_s), [&] { return stop_requested; });
-    }
+    rsi_resume_at = Steady::now() + std::chrono::duration_cast<Steady::duration>(
+                                        std::chrono::duration<double>(duration_s));
+  }
+
+  /// Consumer thread: a fresh link on the same port (the KRC keeps sending there).
+  void reopen_link() {
     auto cfg = options.rsi;
     cfg.bind_port = rsi_port;
     auto fresh = std::make_unique<kuka::RsiLink>(cfg);
     try {
       fresh->start();
     } catch (const std::exception&) {
-      // The port could not be re-bound at once (very unlikely on loopback); try again soon.
+      // The port could not be re-bound at once (very unlikely on loopback): try again soon.
       const std::lock_guard lock(mutex);
-      rsi_pause_s = 0.05;
+      rsi_resume_at = Steady::now() + std::chrono::milliseconds(50);
       return;
     }
     const std::lock_guard lock(mutex);

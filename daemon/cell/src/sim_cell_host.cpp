@@ -100,6 +100,7 @@ struct SimCellHost::Impl {
   std::condition_variable cv;
   bool stop_requested = false;
   std::atomic<std::uint64_t> rsi_restarts{0};
+  SimRsiSnapshot rsi_snapshot;  // guarded by mutex
   Eigen::Vector3d p_flange_marker = Eigen::Vector3d::Zero();
 };
 
@@ -138,23 +139,36 @@ void SimCellHost::start() {
     const std::lock_guard lock(m.mutex);
     m.stop_requested = false;
   }
-  if (settings_.rsi_restart) {
-    m.watchdog = std::thread([&m] {
-      std::unique_lock lock(m.mutex);
-      while (!m.stop_requested) {
-        m.cv.wait_for(lock, std::chrono::milliseconds(20));
-        if (m.stop_requested) break;
-        auto* rsi = m.krc->rsi();
-        if (rsi == nullptr) continue;
+  // The watchdog owns the KRC's RSI sender (a restart replaces it): it restarts RSI after a
+  // timeout (as an operator acknowledging KSS29002 would) and publishes a snapshot of it.
+  const bool restart = settings_.rsi_restart;
+  m.watchdog = std::thread([&m, restart] {
+    std::unique_lock lock(m.mutex);
+    while (!m.stop_requested) {
+      lock.unlock();
+      SimRsiSnapshot snap;
+      bool restarted = false;
+      if (auto* rsi = m.krc->rsi()) {
         const auto st = rsi->state();
-        if (st == sim_krc::RsiSenderState::kTimeout ||
-            st == sim_krc::RsiSenderState::kStoppedByStop) {
+        snap.state = std::string(sim_krc::to_string(st));
+        snap.message = rsi->message();
+        const auto c = rsi->counters();
+        snap.sent = c.sent;
+        snap.late = c.late;
+        if (restart && (st == sim_krc::RsiSenderState::kTimeout ||
+                        st == sim_krc::RsiSenderState::kStoppedByStop)) {
           m.krc->restart_rsi();
-          ++m.rsi_restarts;
+          restarted = true;
         }
+      } else {
+        snap.state = "disabled";
       }
-    });
-  }
+      lock.lock();
+      m.rsi_snapshot = std::move(snap);
+      if (restarted) ++m.rsi_restarts;
+      m.cv.wait_for(lock, std::chrono::milliseconds(20), [&m] { return m.stop_requested; });
+    }
+  });
 }
 
 void SimCellHost::stop() {
@@ -182,10 +196,19 @@ double SimCellHost::to_sim_s(std::int64_t t_host_us) const {
   return impl_->krc->clock().to_sim_s(tp);
 }
 
-std::optional<SimTruthAt> SimCellHost::truth_at_host(std::int64_t t_host_us) const {
+std::optional<SimTruthAt> SimCellHost::truth_at_host(std::int64_t t_host_us,
+                                                     double max_wait_s) const {
   if (!impl_->krc) return std::nullopt;
   const double t_sim = to_sim_s(t_host_us);
-  const auto s = impl_->krc->truth_at(t_sim);
+  auto s = impl_->krc->truth_at(t_sim);
+  if (!s && t_sim <= impl_->krc->now_s() && t_sim > impl_->krc->now_s() - 1.0) {
+    const auto deadline = Steady::now() + std::chrono::duration_cast<Steady::duration>(
+                                              std::chrono::duration<double>(max_wait_s));
+    while (!s && Steady::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      s = impl_->krc->truth_at(t_sim);
+    }
+  }
   if (!s) return std::nullopt;
   SimTruthAt out;
   out.t_host_us = t_host_us;
@@ -215,6 +238,11 @@ void SimCellHost::drop_eki() {
 }
 
 std::uint64_t SimCellHost::rsi_restarts() const { return impl_->rsi_restarts.load(); }
+
+SimRsiSnapshot SimCellHost::rsi_snapshot() const {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->rsi_snapshot;
+}
 sim_krc::SimKrc* SimCellHost::krc() { return impl_->krc.get(); }
 sim_tracker::TrackerSimServer* SimCellHost::tracker() { return impl_->tracker.get(); }
 

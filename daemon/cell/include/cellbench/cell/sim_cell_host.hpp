@@ -23,6 +23,14 @@ struct SimTruthAt {
   std::array<double, 3> p_marker_robot_mm{};  ///< true marker position, robot base frame
 };
 
+/// The simulated KRC's RSI sender as last seen by the host's watchdog (every 20 ms).
+struct SimRsiSnapshot {
+  std::string state = "starting";  ///< sim_krc::to_string(RsiSenderState)
+  std::string message;             ///< why it ended (RSITimeout text), "" while running
+  std::uint64_t sent = 0;          ///< datagrams of the current sender
+  std::uint64_t late = 0;
+};
+
 /// What SimCellHost builds from the config (exposed for tests and `sim.truth`).
 struct SimCellSettings {
   bool krc_enabled = false;
@@ -71,8 +79,10 @@ class SimCellHost {
   /// Host steady-clock µs -> the KRC's simulated seconds (throws std::logic_error without KRC).
   [[nodiscard]] double to_sim_s(std::int64_t t_host_us) const;
   /// The truth at a host time; nullopt outside the KRC's kept history (the last 60 simulated s)
-  /// or not simulated yet.
-  [[nodiscard]] std::optional<SimTruthAt> truth_at_host(std::int64_t t_host_us) const;
+  /// or in the future. A past time the motion thread has not simulated yet (it lags the clock by
+  /// about one step) is waited for, at most `max_wait_s` host seconds.
+  [[nodiscard]] std::optional<SimTruthAt> truth_at_host(std::int64_t t_host_us,
+                                                        double max_wait_s = 0.05) const;
   [[nodiscard]] const sim_krc::GroundTruth& ground_truth() const;
 
   /// Faults (sim.fault).
@@ -80,7 +90,11 @@ class SimCellHost {
   void drop_eki();
 
   [[nodiscard]] std::uint64_t rsi_restarts() const;
+  /// Thread-safe view of the RSI sender (SimKrc::rsi() itself is replaced by a restart and must
+  /// only be used by the watchdog).
+  [[nodiscard]] SimRsiSnapshot rsi_snapshot() const;
   /// The KRC (nullptr when not simulated) and the tracker server (nullptr when not simulated).
+  /// Do not call krc()->rsi() or krc()->restart_rsi() while the host runs (the watchdog owns RSI).
   [[nodiscard]] sim_krc::SimKrc* krc();
   [[nodiscard]] sim_tracker::TrackerSimServer* tracker();
 
