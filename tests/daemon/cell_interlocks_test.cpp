@@ -7,10 +7,12 @@
 #include <spdlog/sinks/null_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -21,6 +23,8 @@
 #include "cellbench/daemon/config_loader.hpp"
 #include "cellbench/daemon/control_client.hpp"
 #include "cellbench/daemon/daemon.hpp"
+#include "cellbench/daemon/run_manager.hpp"
+#include "cellbench/daemon/run_state_machine.hpp"
 #include "cellbench/sim_plc/sim_plc.hpp"
 #include "cellbench/test/temp_dir.hpp"
 
@@ -104,6 +108,15 @@ class CellInterlocksTest : public ::testing::Test {
     if (start_interlocks) interlocks_->start();
   }
 
+  /// Runs `f` on the daemon's io thread and waits for it.
+  template <typename F>
+  auto on_io(F f) {
+    std::packaged_task<decltype(f())()> task(std::move(f));
+    auto fut = task.get_future();
+    daemon_->post([&task] { task(); });
+    return fut.get();
+  }
+
   json call(const std::string& method, const json& params) {
     auto client = ControlClient::connect_unix((dir_.path() / "cellbench.sock").string());
     return json::parse(client.call(method, params.dump()));
@@ -139,6 +152,65 @@ TEST_F(CellInterlocksTest, EachInputOpensTheHookAndClosesAgain) {
     ASSERT_TRUE(hooks_.wait_close(++closes));
     EXPECT_TRUE(interlocks_->all_closed());
   }
+}
+
+// The wiring docs/deployment.md gives the orchestrator, with the run manager of a real daemon: an
+// interlock opening mid-move stops the robot on the poller thread and pauses the run; the run
+// stays paused after the interlock closes until an operator resumes it.
+TEST_F(CellInterlocksTest, OpeningMidMoveStopsAndPausesUntilTheOperatorResumes) {
+  using cellbench::daemon::RunEvent;
+  using cellbench::daemon::RunState;
+  std::atomic<int> stops{0};
+  auto config = cellbench::daemon::parse_config(doc_.dump(), "test.json", dir_.path());
+  auto logger =
+      std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::null_sink_mt>());
+  daemon_ =
+      std::make_unique<Daemon>(std::move(config), cellbench::daemon::DaemonOptions{false, logger});
+  interlocks_ = std::make_unique<CellInterlocks>(*daemon_);
+  interlocks_->on_open([this, &stops](const std::string& reason) {
+    ++stops;  // robot_port.stop() in the orchestrator
+    daemon_->post([this, reason] {
+      if (daemon_->runs().active()) {
+        daemon_->runs().apply(RunEvent::kPause, "interlock open: " + reason);
+      }
+    });
+    hooks_.opened(reason);
+  });
+  interlocks_->on_close([this] { hooks_.closed(); });
+  daemon_->start();
+  interlocks_->start();
+  ASSERT_TRUE(hooks_.wait_close(1));
+
+  const auto id = on_io([this] {
+    const auto run = daemon_->runs().begin_run("test.pose", "{}", daemon_->config_snapshot_id());
+    daemon_->runs().apply(RunEvent::kConnected);
+    return run;
+  });
+  interlocks_->set_run_state(true, false);
+  ASSERT_TRUE(interlocks_->sim()->wait_coil(0, true, kWait));
+  const int stops_before = stops.load();
+
+  call("sim.plc.set", {{"input", "door_closed"}, {"closed", false}});
+  EXPECT_EQ(hooks_.wait_open(1), "door_closed open");
+  EXPECT_EQ(stops.load(), stops_before + 1) << "stopped before the pause was even posted";
+  const auto state_of_run = [this] {
+    return on_io([this] { return daemon_->runs().current()->state; });
+  };
+  const auto deadline = std::chrono::steady_clock::now() + kWait;
+  while (state_of_run() != RunState::kPaused && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(5ms);  // polling a condition, bounded by the deadline
+  }
+  ASSERT_EQ(state_of_run(), RunState::kPaused);
+  const json run = call("runs.get", {{"id", id}}).at("result");
+  EXPECT_EQ(run.at("transitions").back().at("note"), "interlock open: door_closed open")
+      << run.dump();
+
+  call("sim.plc.set", {{"input", "door_closed"}, {"closed", true}});
+  ASSERT_TRUE(hooks_.wait_close(2));
+  EXPECT_EQ(state_of_run(), RunState::kPaused) << "closing does not resume by itself";
+  const json resumed = call("run.resume", json::object());
+  ASSERT_TRUE(resumed.contains("result")) << resumed.dump();
+  EXPECT_EQ(resumed.at("result").at("state"), "moving");
 }
 
 TEST_F(CellInterlocksTest, OutputsFollowTheRunState) {
