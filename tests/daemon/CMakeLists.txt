@@ -29,7 +29,7 @@ target_compile_definitions(daemon_control_api_test PRIVATE
 
 cellbench_add_test(daemon_cellbenchd_process_test
   SOURCES cellbenchd_process_test.cpp
-  LIBS cellbench::daemon nlohmann_json::nlohmann_json)
+  LIBS cellbench::daemon cellbench::test_daemon nlohmann_json::nlohmann_json)
 target_compile_definitions(daemon_cellbenchd_process_test PRIVATE
                            CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
                            CELLBENCHD="$<TARGET_FILE:cellbenchd>"

@@ -1,10 +1,6 @@
 // cellbenchd and the cellbench client as processes: --check, signals, and the CLI commands.
-#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -13,13 +9,13 @@
 #include <optional>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "cellbench/daemon/control_client.hpp"
+#include "cellbench/test/child_process.hpp"
 #include "cellbench/test/run_process.hpp"
-
-extern char** environ;  // NOLINT: POSIX
+#include "cellbench/test/temp_dir.hpp"
+#include "cellbench/test/wait_for_socket.hpp"
 
 namespace {
 
@@ -39,82 +35,44 @@ std::string read_text(const fs::path& p) {
   return s.str();
 }
 
-/// A cellbenchd child process; the destructor kills it if a test left it running.
-class DaemonProcess {
+/// cellbenchd started with arbitrary arguments (the harness's DaemonProcess always passes
+/// --config/--state-dir/--socket; these tests also start it without them).
+class Daemon {
  public:
-  explicit DaemonProcess(const std::vector<std::string>& args) {
-    std::vector<std::string> argv{kDaemon};
-    argv.insert(argv.end(), args.begin(), args.end());
-    std::vector<char*> cargs;
-    for (auto& a : argv) cargs.push_back(a.data());
-    cargs.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-    EXPECT_EQ(posix_spawn(&pid_, cargs[0], &actions, nullptr, cargs.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  DaemonProcess(const DaemonProcess&) = delete;
-  DaemonProcess& operator=(const DaemonProcess&) = delete;
-  ~DaemonProcess() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
+  explicit Daemon(const std::vector<std::string>& args) : child_(argv(args), "") {}
+
+  /// Waits (60 s deadline: a loaded machine) until the socket accepts connections.
+  std::optional<cellbench::daemon::ControlClient> connect(const std::string& socket) {
+    std::string why;
+    if (!cellbench::test::wait_for_socket(socket, child_, 60s, &why)) {
+      ADD_FAILURE() << socket << ": " << why;
+      return std::nullopt;
     }
+    return cellbench::daemon::ControlClient::connect_unix(socket);
   }
 
-  /// Waits (10 s deadline) until the socket accepts connections.
-  static std::optional<cellbench::daemon::ControlClient> connect(const std::string& socket) {
-    const auto deadline = std::chrono::steady_clock::now() + 10s;
-    while (std::chrono::steady_clock::now() < deadline) {
-      try {
-        return cellbench::daemon::ControlClient::connect_unix(socket);
-      } catch (const cellbench::daemon::ControlClientError&) {
-        std::this_thread::sleep_for(10ms);  // polling a condition, bounded by the deadline
-      }
-    }
-    return std::nullopt;
-  }
+  /// Waits (60 s deadline) for the exit; returns the status as run_process reports it, or -1.
+  int wait_exit() { return child_.wait_exit(60s).value_or(-1); }
 
-  /// Waits (10 s deadline) for the exit; returns the status as run_process reports it, or -1.
-  int wait_exit() {
-    const auto deadline = std::chrono::steady_clock::now() + 10s;
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      const pid_t r = waitpid(pid_, &status, WNOHANG);
-      if (r == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    return -1;
-  }
-
-  void signal(int sig) const { kill(pid_, sig); }
+  void signal(int sig) const { child_.signal(sig); }
 
  private:
-  pid_t pid_ = -1;
+  static std::vector<std::string> argv(const std::vector<std::string>& args) {
+    std::vector<std::string> v{kDaemon};
+    v.insert(v.end(), args.begin(), args.end());
+    return v;
+  }
+  cellbench::test::ChildProcess child_;
 };
 
 class Cellbenchd : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("cb_proc_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string write(const std::string& name, const std::string& text) {
-    const auto p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
+    return tmp_.write(name, text);
   }
   std::string socket() const { return (dir_ / "d.sock").string(); }
-  fs::path dir_;
+  cellbench::test::TempDir tmp_{"proc"};
+  fs::path dir_ = tmp_.path();
 };
 
 TEST_F(Cellbenchd, CheckAcceptsTheShippedConfigs) {
@@ -167,10 +125,10 @@ TEST_F(Cellbenchd, BadUsageIsExit2) {
 TEST_F(Cellbenchd, OverridesLetDaemonsRunSideBySideAndSignalsStopThem) {
   const std::string sock_a = (dir_ / "a.sock").string();
   const std::string sock_b = (dir_ / "b.sock").string();
-  DaemonProcess a({"--config", kSim, "--state-dir", (dir_ / "a").string(), "--socket", sock_a});
-  DaemonProcess b({"--state-dir", (dir_ / "b").string(), "--socket", sock_b});
-  auto ca = DaemonProcess::connect(sock_a);
-  auto cb = DaemonProcess::connect(sock_b);
+  Daemon a({"--config", kSim, "--state-dir", (dir_ / "a").string(), "--socket", sock_a});
+  Daemon b({"--state-dir", (dir_ / "b").string(), "--socket", sock_b});
+  auto ca = a.connect(sock_a);
+  auto cb = b.connect(sock_b);
   ASSERT_TRUE(ca && cb);
   const auto sa = json::parse(ca->call("status"));
   EXPECT_EQ(sa["result"]["state_dir"], (dir_ / "a").string());
@@ -191,8 +149,8 @@ TEST_F(Cellbenchd, OverridesLetDaemonsRunSideBySideAndSignalsStopThem) {
 }
 
 TEST_F(Cellbenchd, CliStatusAndRuns) {
-  DaemonProcess d({"--state-dir", dir_.string(), "--socket", socket()});
-  ASSERT_TRUE(DaemonProcess::connect(socket()));
+  Daemon d({"--state-dir", dir_.string(), "--socket", socket()});
+  ASSERT_TRUE(d.connect(socket()));
   auto r = run_process({kCli, "status", "--socket", socket()});
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("state dir: " + dir_.string()), std::string::npos) << r.out;
