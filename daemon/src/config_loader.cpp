@@ -636,6 +636,13 @@ void apply_overrides(Config& config, const ConfigOverrides& overrides) {
     config.daemon.socket_path = fs::absolute(*overrides.socket_path).lexically_normal().string();
     config.daemon.socket_relative = false;
   }
+  // The same limit read_daemon() applies to the file's value (sun_path holds 108 bytes).
+  if (config.daemon.socket_path.size() > 107) {
+    throw ConfigError(config.source,
+                      {{"daemon.socket", std::string(overrides.socket_path ? "(--socket) " : "") +
+                                             "the resolved path " + config.daemon.socket_path +
+                                             " is longer than 107 bytes"}});
+  }
   doc["daemon"]["state_dir"] = config.daemon.state_dir;
   doc["daemon"]["socket"] = config.daemon.socket_path;
   config.effective_json = doc.dump();

@@ -75,16 +75,23 @@ json handle_one(const json& req, const MethodRegistry& registry, RpcSession& ses
 }  // namespace
 
 std::string JsonRpcDispatcher::error_line(int code, const std::string& message) {
-  return error_object(nullptr, code, message).dump();
+  // A parse error's message quotes the bytes it stopped at, which may be invalid UTF-8.
+  return error_object(nullptr, code, message).dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 std::optional<std::string> JsonRpcDispatcher::handle_line(std::string_view line,
                                                           RpcSession& session) const {
   try {
     json req;
+    // JSON text never holds a raw NUL; the parser would take one for the end of the input and
+    // accept whatever came before it.
+    if (const auto nul = line.find('\0'); nul != std::string_view::npos) {
+      return error_line(rpc_code::kParseError,
+                        "Parse error: NUL byte at offset " + std::to_string(nul));
+    }
     try {
       req = json::parse(line.begin(), line.end());
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, or out_of_range for a number overflow
       return error_line(rpc_code::kParseError, std::string("Parse error: ") + e.what());
     }
     if (req.is_array()) {

@@ -34,7 +34,8 @@ Config load_default_config();
 std::string_view embedded_default_config_text();
 
 /// Applies --state-dir / --socket; a socket path given without --socket follows a new state dir
-/// when it was relative in the file.
+/// when it was relative in the file. Throws ConfigError (key daemon.socket) when the resulting
+/// socket path is too long for a Unix socket.
 void apply_overrides(Config& config, const ConfigOverrides& overrides);
 
 }  // namespace cellbench::daemon
