@@ -11,7 +11,8 @@ endfunction()
 
 add_subdirectory(support)
 # Test folders mirror the source layout; each issue adds its folder with its own CMakeLists.txt.
-foreach(dir calib iso9283 drivers/kuka drivers/tracker drivers/modbus drivers/sim daemon cli)
+foreach(dir calib iso9283 drivers/kuka drivers/tracker drivers/modbus drivers/sim daemon cli
+               integration)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
