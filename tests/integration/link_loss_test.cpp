@@ -42,10 +42,11 @@ TEST_F(LinkLoss, TrackerStallAndEkiDropPauseAndTheRunCompletes) {
     return [state](const json& p) { return p.value("to", "") == state; };
   };
 
-  // 1. Tracker stall while the run measures.
+  // 1. Tracker stall while the run measures. 10 s: well beyond the orchestrator's grace period
+  // for a link that is down (0.3 s of host time), whether read as host or program seconds.
   ASSERT_TRUE(wait_state(*rpc, id, to("measuring"), 300s)) << "the run never measured";
   const json stall =
-      rpc->call("sim.fault", {{"device", "tracker"}, {"kind", "stall"}, {"duration_s", 2.0}});
+      rpc->call("sim.fault", {{"device", "tracker"}, {"kind", "stall"}, {"duration_s", 10.0}});
   CB_SKIP_IF_MISSING(stall, "sim.fault", "the device layer (H1)");
   ASSERT_TRUE(stall.contains("result")) << stall.dump();
   auto paused = wait_state(*rpc, id, to("paused"), 120s);
