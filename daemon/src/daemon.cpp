@@ -454,6 +454,5 @@ void Daemon::add_status_section(const std::string& name, std::function<nlohmann:
 void Daemon::on_stopping(std::function<void()> f) {
   impl_->stopping_hooks_.push_back(std::move(f));
 }
-std::shared_ptr<spdlog::logger> Daemon::logger() const { return impl_->log_; }
 
 }  // namespace cellbench::daemon

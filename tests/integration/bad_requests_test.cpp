@@ -320,7 +320,7 @@ TEST_F(BadRequests, SimMethodParameters) {
   CB_SKIP_IF_MISSING(probe, "sim.fault", "the device layer (H1)");
   EXPECT_EQ(probe["error"]["code"], -32602) << probe.dump();
   expect_call_error("sim.fault", {{"device", "laser"}, {"kind", "stall"}}, -32602, "device");
-  expect_call_error("sim.fault", {{"device", "tracker"}, {"kind", "melt"}}, -32602, "kind");
+  expect_call_error("sim.fault", {{"device", "tracker"}, {"kind", "melt"}}, -32602, "melt");
   expect_call_error("sim.fault", {{"kind", "stall"}}, -32602, "'device'");
   expect_call_error("sim.fault", {{"device", "tracker"}}, -32602, "'kind'");
   expect_call_error("sim.fault", {{"device", "tracker"}, {"kind", "stall"}, {"duration_s", -1}},

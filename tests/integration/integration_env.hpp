@@ -42,11 +42,13 @@ inline json sim_config(const json& patch = json::object()) {
 }
 
 /// The simulated cell of config/sim.json, `time_scale` times faster than real time, with the
-/// robot's kinematic imperfections on or off; the tracker's noise stays on (σ kTrackerNoiseMm).
-inline constexpr double kTrackerNoiseMm = 0.01;
+/// simulated arm's kinematic imperfections on or off (sim.krc.imperfections.enabled); the tracker
+/// noise stays as sim.json has it (sim.tracker.noise_mm, reported by sim.truth as
+/// "tracker_noise_mm").
 inline json cell_patch(double time_scale, bool imperfections) {
-  (void)imperfections;  // the sim section gains its imperfection switch with the device layer
-  return json{{"sim", {{"time_scale", time_scale}}}};
+  return json{
+      {"sim",
+       {{"time_scale", time_scale}, {"krc", {{"imperfections", {{"enabled", imperfections}}}}}}}};
 }
 
 inline bool is_terminal(const std::string& state) {

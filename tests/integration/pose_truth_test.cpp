@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -96,8 +97,37 @@ TEST_F(PoseTruth, ApAndRpAgreeWithTheTruePositions) {
   const json started = rpc->call("test.start", {{"test", "pose"}, {"cycles", kCycles}});
   ASSERT_TRUE(started.contains("result")) << started.dump();
   const std::int64_t id = started["result"]["run_id"];
-  const json end = wait_run_end(*rpc, id, 600s);
-  ASSERT_FALSE(end.is_null()) << "the pose test did not end within 600 s";
+
+  // The simulated KRC keeps its truth for the last 60 simulated seconds only (60 / time_scale host
+  // seconds), less than the run lasts; so the truth is sampled while the run goes on: after each
+  // measurement (a transition out of `measuring`), over the preceding 2.5 s of host time at 1 ms
+  // steps. Each attained pose's measurement time (the middle of its averaging window, a fraction
+  // of a second earlier) is then looked up in these samples.
+  std::map<std::int64_t, Vec3> truth_at;
+  json end;
+  for (;;) {
+    const auto n = wait_state(
+        *rpc, id,
+        [](const json& p) {
+          return p.value("from", "") == "measuring" || is_terminal(p.value("to", ""));
+        },
+        600s);
+    ASSERT_TRUE(n) << "the pose test did not end within 600 s";
+    if (n->message["params"].value("from", "") == "measuring") {
+      json times = json::array();
+      for (int k = 0; k <= 2500; ++k) times.push_back(n->t_recv_us - k * 1000);
+      const json at = rpc->result("sim.truth", {{"at_host_us", times}})["at"];
+      for (const auto& a : at) {
+        if (a["p_marker_robot_mm"].is_array()) {
+          truth_at[a["t_host_us"].get<std::int64_t>()] = vec3(a["p_marker_robot_mm"]);
+        }
+      }
+    }
+    if (is_terminal(n->message["params"].value("to", ""))) {
+      end = n->message["params"];
+      break;
+    }
+  }
   const json run = rpc->result("runs.get", {{"id", id}});
   ASSERT_EQ(end["to"], "done") << run.dump(2);
   ASSERT_TRUE(run["results"].contains("characteristics")) << run["results"].dump(2);
@@ -120,13 +150,17 @@ TEST_F(PoseTruth, ApAndRpAgreeWithTheTruePositions) {
     ms.push_back(m);
   }
   ASSERT_EQ(ms.size(), 5U * kCycles);
-  json times = json::array();
-  for (const auto& m : ms) times.push_back(m.t_host_us);
-  const json at = rpc->result("sim.truth", {{"at_host_us", times}})["at"];
-  ASSERT_EQ(at.size(), ms.size()) << at.dump();
-  for (std::size_t i = 0; i < ms.size(); ++i) {
-    EXPECT_EQ(at[i]["t_host_us"], ms[i].t_host_us);
-    ms[i].truth = vec3(at[i]["p_marker_robot_mm"]);
+  for (auto& m : ms) {
+    auto it = truth_at.lower_bound(m.t_host_us);
+    if (it == truth_at.end() ||
+        (it != truth_at.begin() && m.t_host_us - std::prev(it)->first < it->first - m.t_host_us)) {
+      ASSERT_NE(it, truth_at.begin()) << "no truth sampled near " << m.t_host_us;
+      --it;
+    }
+    ASSERT_LE(std::abs(it->first - m.t_host_us), 1000)
+        << m.pose << " cycle " << m.cycle << ": no truth sample within 1 ms of its time "
+        << m.t_host_us;
+    m.truth = it->second;
   }
 
   // Bounds. Each attained position is the mean of n >= 1 tracker frames taken while the robot
@@ -136,7 +170,8 @@ TEST_F(PoseTruth, ApAndRpAgreeWithTheTruePositions) {
   // axis, plus at most 0.005 mm per axis of rounding (the NDI TX format has 0.01 mm steps).
   // With n = 1 (the worst case) |e| <= E = 5σ + 0.005·√3 except with probability < 2e-5 per
   // measurement (χ² with 3 d.o.f. beyond 25).
-  const double sigma = kTrackerNoiseMm;
+  const double sigma = truth_r["result"].at("tracker_noise_mm").get<double>();
+  ASSERT_GT(sigma, 0.0) << "the tracker noise is off";
   const double E = 5.0 * sigma + 0.005 * std::sqrt(3.0);
   for (const auto& m : ms) {
     EXPECT_LE(norm(sub(m.attained, m.truth)), E)

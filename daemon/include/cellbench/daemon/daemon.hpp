@@ -70,8 +70,6 @@ class Daemon {
   /// Before start(): `f` runs on the io thread when shutdown begins (signal or request_stop()),
   /// before the run is interrupted and the sockets close (e.g. sd_notify STOPPING=1).
   void on_stopping(std::function<void()> f);
-  /// The daemon's logger: the caller's sinks plus the `log` topic (for components).
-  [[nodiscard]] std::shared_ptr<spdlog::logger> logger() const;
 
  private:
   class Impl;
