@@ -220,8 +220,9 @@ class RunProgressCli : public ::testing::Test {
 
 TEST_F(RunProgressCli, TestSendsItsParamsAndPrintsProgressLines) {
   ScriptedServer server(socket(), four_measurements("test.start", "done"));
-  const auto r = run_process({kCli, "test", "pose", "--cycles", "3", "--velocity", "50",
-                              "--duration", "12.5", "--load", "0", "--socket", socket()});
+  const auto r =
+      run_process({kCli, "test", "pose", "--cycles", "3", "--velocity", "50", "--duration", "12.5",
+                   "--load", "0", "--warm-up", "2", "--socket", socket()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // Subscribed before starting, so no notification of the new run can be missed.
   const auto methods = server.methods();
@@ -232,7 +233,8 @@ TEST_F(RunProgressCli, TestSendsItsParamsAndPrintsProgressLines) {
                                                   {"cycles", 3},
                                                   {"velocity_percent", 50.0},
                                                   {"duration_s", 12.5},
-                                                  {"load_percent", 0.0}}));
+                                                  {"load_percent", 0.0},
+                                                  {"warm_up_cycles", 2}}));
   const auto topics = server.params_of("subscribe")["topics"];
   EXPECT_NE(std::find(topics.begin(), topics.end(), "progress"), topics.end());
   EXPECT_NE(std::find(topics.begin(), topics.end(), "state"), topics.end());

@@ -219,8 +219,8 @@ void add_run_commands(CLI::App& app, CommandContext& ctx) {
   cal->add_option("kind", co->kind, "what to calibrate: " + join(kCalibrationKinds))
       ->required()
       ->check(CLI::IsMember(kCalibrationKinds));
-  cal->add_option("--poses", co->poses, "number of calibration poses")
-      ->check(CLI::Range(1, 100000));
+  cal->add_option("--poses", co->poses, "number of calibration poses (default: the daemon's)")
+      ->check(CLI::Range(6, 1000));
   cal->add_flag("--robust", co->robust, "robust (outlier-resistant) solve");
   cal->add_option("--seed", co->seed, "seed of the generated pose set");
   add_follow_options(*cal, co->no_wait, co->follow);
@@ -246,6 +246,7 @@ void add_run_commands(CLI::App& app, CommandContext& ctx) {
     std::optional<double> velocity;
     std::optional<double> duration;
     std::optional<double> load;
+    std::optional<int> warm_up;
     bool no_wait = false;
     FollowOptions follow;
   };
@@ -262,6 +263,8 @@ void add_run_commands(CLI::App& app, CommandContext& ctx) {
       ->check(CLI::PositiveNumber);
   test->add_option("--load", to->load, "load in percent of the rated load (recorded)")
       ->check(CLI::Range(0.0, 100.0));
+  test->add_option("--warm-up", to->warm_up, "unmeasured warm-up cycles before measuring")
+      ->check(CLI::Range(0, 1000));
   add_follow_options(*test, to->no_wait, to->follow);
   to->conn.add_options(*test);
   test->callback([&ctx, to] {
@@ -272,6 +275,7 @@ void add_run_commands(CLI::App& app, CommandContext& ctx) {
         if (to->velocity) params["velocity_percent"] = *to->velocity;
         if (to->duration) params["duration_s"] = *to->duration;
         if (to->load) params["load_percent"] = *to->load;
+        if (to->warm_up) params["warm_up_cycles"] = *to->warm_up;
         return start_run(ctx, to->conn, "test.start", params, "test " + to->test, to->no_wait,
                          to->follow);
       });
