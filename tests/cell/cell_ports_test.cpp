@@ -140,10 +140,17 @@ TEST_F(CellPorts, RobotConnectsAndStatesFlowIntoTheHistory) {
   EXPECT_LE(last->t_host_us, now_us());
   const auto h = robot_->history(last->t_host_us - 10'000'000, last->t_host_us);
   ASSERT_GE(h.size(), 100U);
+  // IPOC rises, except where the KRC restarted RSI after a timeout (a loaded host can answer
+  // late): then it starts over at the controller's first value.
+  std::uint64_t restarts_seen = 0;
   for (std::size_t i = 1; i < h.size(); ++i) {
     ASSERT_GE(h[i].t_host_us, h[i - 1].t_host_us);
-    ASSERT_GT(h[i].ipoc, h[i - 1].ipoc);
+    if (h[i].ipoc <= h[i - 1].ipoc) {
+      ++restarts_seen;
+      EXPECT_EQ(h[i].ipoc, host_->settings().krc.rsi.first_ipoc);
+    }
   }
+  EXPECT_LE(restarts_seen, host_->rsi_restarts());
   EXPECT_EQ(h.back().ipoc, last->ipoc);
   // A window before any state is empty.
   EXPECT_TRUE(robot_->history(0, h.front().t_host_us - 60'000'000).empty());

@@ -262,7 +262,7 @@ TEST(ConfigLoader, DeviceLayerKeysAreReadWithTheirDefaults) {
   EXPECT_EQ(sim.robot.eki.base, 0);
   EXPECT_DOUBLE_EQ(sim.robot.limits.z_mm[1], 2000.0);
   EXPECT_TRUE(sim.sim.krc.imperfections.enabled);
-  EXPECT_EQ(sim.sim.krc.rsi_timeout_cycles, 10);
+  EXPECT_EQ(sim.sim.krc.rsi_timeout_cycles, 50);
   EXPECT_DOUBLE_EQ(sim.sim.tracker.noise_mm, 0.01);
   EXPECT_DOUBLE_EQ(sim.sim.truth.marker_offset_error_mm[2], 0.5);
   double n2 = 0.0;
