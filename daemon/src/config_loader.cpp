@@ -335,6 +335,8 @@ void read_daemon(ObjectReader& r, DaemonConfig& d, const fs::path& base_dir) {
     l.choice("level", d.log.level, false,
              {"trace", "debug", "info", "warn", "error", "critical", "off"});
   });
+  r.object("debug", false,
+           [&](ObjectReader& g) { g.boolean("allow_stall", d.debug.allow_stall, false); });
   r.integer("max_clients", d.max_clients, false, 1, 4096);
   r.integer("subscriber_queue_messages", d.subscriber_queue_messages, false, 8, 1000000);
   r.integer("sample_batch_interval_ms", d.sample_batch_interval_ms, false, 10, 200);
@@ -449,15 +451,79 @@ void read_tracker(ObjectReader& r, TrackerConfig& t) {
   r.number("frame_rate_hz", t.frame_rate_hz, false, 1.0, 1000.0);
 }
 
+void read_plc_input(ObjectReader& r, std::string_view key, PlcInputConfig& in) {
+  r.object(key, false, [&](ObjectReader& o) {
+    o.boolean("enabled", in.enabled, false);
+    o.choice("table", in.table, false, {"discrete_input", "coil"});
+    o.integer("address", in.address, in.enabled, 0, 65535);
+    o.boolean("active_low", in.active_low, false);
+  });
+}
+
+void read_plc_output(ObjectReader& r, std::string_view key, PlcOutputConfig& out) {
+  r.object(key, false, [&](ObjectReader& o) {
+    o.boolean("enabled", out.enabled, false);
+    o.integer("address", out.address, out.enabled, 0, 65535);
+  });
+}
+
 void read_plc(ObjectReader& r, PlcConfig& p) {
   r.object("modbus", true, [&](ObjectReader& m) {
-    m.string("host", p.host, true);
-    if (m.has("host") && !valid_ipv4_or_host(p.host))
-      m.bad("host", "is not a host name or address");
-    m.integer("port", p.port, false, 0, 65535);
+    m.choice("transport", p.transport, false, {"tcp", "rtu"});
+    if (p.transport == "tcp") {
+      m.string("host", p.host, true);
+      if (m.has("host") && !valid_ipv4_or_host(p.host))
+        m.bad("host", "is not a host name or address");
+      m.integer("port", p.port, false, 0, 65535);
+      for (const char* key : {"device", "baud", "parity", "data_bits", "stop_bits"}) {
+        if (m.has(key)) m.bad(key, "only valid with transport \"rtu\"");
+        m.get(key, false);
+      }
+    } else {
+      m.string("device", p.device, true);
+      m.integer("baud", p.baud, false, 1200, 1000000);
+      m.choice("parity", p.parity, false, {"N", "E", "O"});
+      m.integer("data_bits", p.data_bits, false, 5, 8);
+      m.integer("stop_bits", p.stop_bits, false, 1, 2);
+      for (const char* key : {"host", "port"}) {
+        if (m.has(key)) m.bad(key, "only valid with transport \"tcp\"");
+        m.get(key, false);
+      }
+    }
     m.integer("unit_id", p.unit_id, false, 0, 247);
+    m.integer("timeout_ms", p.timeout_ms, false, 10, 10000);
   });
   r.integer("poll_ms", p.poll_ms, false, 5, 10000);
+  r.object("reconnect_ms", false, [&](ObjectReader& o) {
+    o.integer("min", p.reconnect_min_ms, false, 10, 60000);
+    o.integer("max", p.reconnect_max_ms, false, 10, 600000);
+    if (p.reconnect_max_ms < p.reconnect_min_ms) o.bad("max", "must be at least min");
+  });
+  r.object("inputs", false, [&](ObjectReader& o) {
+    read_plc_input(o, "door_closed", p.door_closed);
+    read_plc_input(o, "estop_healthy", p.estop_healthy);
+    read_plc_input(o, "robot_ready", p.robot_ready);
+    std::set<std::pair<std::string, int>> used;
+    for (const auto& [key, in] :
+         {std::pair<const char*, const PlcInputConfig*>{"door_closed", &p.door_closed},
+          {"estop_healthy", &p.estop_healthy},
+          {"robot_ready", &p.robot_ready}}) {
+      if (in->enabled && !used.insert({in->table, in->address}).second) {
+        o.bad(std::string(key) + ".address",
+              "another input uses " + in->table + " " + std::to_string(in->address));
+      }
+    }
+    if (!p.door_closed.enabled && !p.estop_healthy.enabled && !p.robot_ready.enabled) {
+      o.bad("door_closed", "at least one input must be enabled");
+    }
+  });
+  r.object("outputs", false, [&](ObjectReader& o) {
+    read_plc_output(o, "test_running", p.test_running);
+    read_plc_output(o, "alarm", p.alarm);
+    if (p.test_running.enabled && p.alarm.enabled && p.test_running.address == p.alarm.address) {
+      o.bad("alarm.address", "is the test_running coil too");
+    }
+  });
 }
 
 void read_cube(ObjectReader& r, CubeConfig& c) {
@@ -561,6 +627,32 @@ std::array<double, 3> tracker_from_robot(const SimTruthConfig& t, const std::arr
   return out;
 }
 
+void read_run(ObjectReader& r, RunConfig& run) {
+  r.object("settling", false, [&](ObjectReader& s) {
+    s.number("tolerance_mm", run.settling.tolerance_mm, false, 0.0, 100.0, true);
+    s.number("window_s", run.settling.window_s, false, 0.0, 60.0, true);
+    s.number("timeout_s", run.settling.timeout_s, false, 0.0, 3600.0, true);
+  });
+  r.number("measure_window_s", run.measure_window_s, false, 0.0, 600.0, true);
+  r.number("dwell_s", run.dwell_s, false, 0.0, 600.0);
+  r.number("settle_dwell_s", run.settle_dwell_s, false, 0.0, 600.0);
+  r.number("connect_timeout_s", run.connect_timeout_s, false, 0.0, 3600.0, true);
+  r.number("move_timeout_s", run.move_timeout_s, false, 0.0, 3600.0, true);
+  r.boolean("auto_resume", run.auto_resume, false);
+  r.number("path_velocity_mm_s", run.path_velocity_mm_s, false, 0.0, 10000.0, true);
+  r.vec3("orientation_abc_deg", run.orientation_abc_deg, false, 360.0);
+  r.object("calibration", false, [&](ObjectReader& c) {
+    c.integer("poses", run.calibration.poses, false, 6, 1000);
+    c.number("tilt_deg", run.calibration.tilt_deg, false, 0.0, 60.0, true);
+    c.number("twist_deg", run.calibration.twist_deg, false, 0.0, 180.0);
+    c.unsigned_int("seed", run.calibration.seed, false);
+  });
+  r.object("validation", false, [&](ObjectReader& v) {
+    v.integer("poses", run.validation.poses, false, 6, 1000);
+    v.number("tolerance_mm", run.validation.tolerance_mm, false, 0.0, 100.0, true);
+  });
+}
+
 /// Rules across sections (each names the key that has to change).
 void cross_checks(const Config& c, bool has_plc, Issues& issues) {
   if (c.robot.rsi.port == 0 && !c.sim.krc.enabled) {
@@ -614,6 +706,14 @@ void cross_checks(const Config& c, bool has_plc, Issues& issues) {
   }
   if (c.sim.plc.enabled && !has_plc) {
     issues.add("sim.plc.enabled", "a simulated PLC needs a plc section");
+  }
+  if (c.sim.plc.enabled && has_plc && c.plc->transport != "tcp") {
+    issues.add("plc.modbus.transport", "the simulated PLC is reached over tcp");
+  }
+  if (c.sim.plc.enabled && has_plc && c.plc->transport == "tcp" && !is_loopback(c.plc->host)) {
+    issues.add("plc.modbus.host",
+               "must be a loopback address when sim.plc.enabled (the simulated PLC listens on "
+               "loopback)");
   }
   if (!c.tool.tracker_tool.empty()) {
     bool found = false;
@@ -747,6 +847,7 @@ Config parse_config(std::string_view json_text, const std::string& source_name,
     root.object("tool", true, [&](ObjectReader& r) { read_tool(r, c.tool); });
     read_test_plan(root, c.test_plan);
     root.object("sim", false, [&](ObjectReader& r) { read_sim(r, c.sim); });
+    root.object("run", false, [&](ObjectReader& r) { read_run(r, c.run); });
     root.get("comment", false);  // free text, ignored
   }
   if (issues.list.empty()) cross_checks(c, has_plc, issues);
@@ -784,6 +885,13 @@ void apply_overrides(Config& config, const ConfigOverrides& overrides) {
   if (overrides.socket_path) {
     config.daemon.socket_path = fs::absolute(*overrides.socket_path).lexically_normal().string();
     config.daemon.socket_relative = false;
+  }
+  // The same limit read_daemon() applies to the file's value (sun_path holds 108 bytes).
+  if (config.daemon.socket_path.size() > 107) {
+    throw ConfigError(config.source,
+                      {{"daemon.socket", std::string(overrides.socket_path ? "(--socket) " : "") +
+                                             "the resolved path " + config.daemon.socket_path +
+                                             " is longer than 107 bytes"}});
   }
   doc["daemon"]["state_dir"] = config.daemon.state_dir;
   doc["daemon"]["socket"] = config.daemon.socket_path;
