@@ -291,6 +291,7 @@ TEST(CellDevicesConfig, NoSimMethodsWithoutSimulatedDevices) {
   json doc = sim_doc();
   doc["daemon"]["state_dir"] = dir.path().string();
   doc.erase("sim");  // a real cell whose devices are not there
+  doc.erase("plc");
   doc["robot"]["rsi"]["port"] = free_udp_port();
   doc["robot"]["rsi"]["bind"] = "127.0.0.1";
   doc["robot"]["eki"]["port"] = 1;  // nothing listens: EKI keeps reconnecting
