@@ -6,6 +6,7 @@
 #include <spdlog/sinks/null_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -80,6 +81,7 @@ class Orchestration : public ::testing::Test {
                                        cellbench::daemon::DaemonOptions{false, logger_});
     cell_ = std::make_unique<FakeCell>(truth);
     orch_ = std::make_unique<RunOrchestrator>(*daemon_, cell_->robot(), cell_->tracker(), options);
+    if (start_hook_) start_hook_();
     daemon_->start();
     orch_->start();
     client_.emplace(ControlClient::connect_unix((dir_.path() / "cellbench.sock").string()));
@@ -150,6 +152,7 @@ class Orchestration : public ::testing::Test {
   std::unique_ptr<FakeCell> cell_;
   std::unique_ptr<RunOrchestrator> orch_;
   std::optional<ControlClient> client_;
+  std::function<void()> start_hook_;
 };
 
 TEST_F(Orchestration, TestsNeedACalibrationAndOneRunAtATime) {
@@ -306,6 +309,40 @@ TEST_F(Orchestration, RobotLinkLossWithoutAutoResumeWaitsForTheOperator) {
   const json ch = run(id)["results"]["characteristics"];
   ASSERT_EQ(ch["distance"].size(), 1u) << ch.dump();
   EXPECT_EQ(ch["distance"][0]["from"], "P2");
+}
+
+TEST_F(Orchestration, AnOpenInterlockStopsAndHoldsTheRun) {
+  std::atomic<bool> open{false};
+  std::atomic<int> running_reports{0};
+  start_hook_ = [&] {
+    orch_->set_motion_permit([&open] { return open ? std::string("door_closed open") : ""; });
+    orch_->on_run_state([&](bool running, bool) {
+      if (running) ++running_reports;
+    });
+  };
+  start();
+  result("calibration.set", truth_calibration(cell_->truth()));
+  const std::int64_t id = result("test.start", {{"test", "distance"}, {"cycles", 2}})["run_id"];
+  ASSERT_TRUE(wait_for([&] { return cell_->moves() >= 2; }));
+  const int stops = cell_->stops();
+  open = true;
+  orch_->interlock_open("door_closed open");
+  ASSERT_EQ(wait_state(id, "paused"), "paused");
+  EXPECT_GT(cell_->stops(), stops);
+  EXPECT_NE(notes(id).find("interlock open: door_closed open"), std::string::npos) << notes(id);
+  // Resumed while the door is still open: no motion, paused again.
+  const int moves = cell_->moves();
+  result("run.resume", {{"id", id}});
+  ASSERT_TRUE(wait_for([&] {
+    const std::string n = notes(id);
+    return n.rfind("pause:interlock open") != n.find("pause:interlock open");
+  }));
+  EXPECT_EQ(wait_state(id, "paused"), "paused");
+  EXPECT_EQ(cell_->moves(), moves);
+  open = false;
+  result("run.resume", {{"id", id}});
+  ASSERT_EQ(wait_state(id, "terminal"), "done") << notes(id);
+  EXPECT_GT(running_reports.load(), 0);
 }
 
 TEST_F(Orchestration, ControllerErrorFailsTheRun) {

@@ -644,7 +644,11 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
     }
     log_->warn("run {}: pausing: {}", ctx_->job.run_id, l.reason);
     const auto t = post_apply(RunEvent::kPause, l.reason);
-    if (!t || !t->accepted) check();  // already paused, or ended
+    if (!t || !t->accepted) {
+      // Already paused (by the operator or an interlock at the same moment), or ended.
+      std::lock_guard lock(m_);
+      if (shutdown_ || ended_) throw EndSignal{};
+    }
   }
 
   void await_resume() {
