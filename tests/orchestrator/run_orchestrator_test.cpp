@@ -329,14 +329,20 @@ TEST_F(Orchestration, AnOpenInterlockStopsAndHoldsTheRun) {
   orch_->interlock_open("door_closed open");
   ASSERT_EQ(wait_state(id, "paused"), "paused");
   EXPECT_GT(cell_->stops(), stops);
-  EXPECT_NE(notes(id).find("interlock open: door_closed open"), std::string::npos) << notes(id);
-  // Resumed while the door is still open: no motion, paused again.
+  // The pause note is the interlock's, or the stopped motion's when the robot reported the stop
+  // before the interlock's pause was applied.
+  const auto pauses = [&] {
+    const std::string n = notes(id);
+    int k = 0;
+    for (auto p = n.find("\npause:"); p != std::string::npos; p = n.find("\npause:", p + 1)) ++k;
+    return k;
+  };
+  EXPECT_EQ(pauses(), 1) << notes(id);
+  // Resumed while the door is still open: no motion, paused again by the motion permit.
   const int moves = cell_->moves();
   result("run.resume", {{"id", id}});
-  ASSERT_TRUE(wait_for([&] {
-    const std::string n = notes(id);
-    return n.rfind("pause:interlock open") != n.find("pause:interlock open");
-  }));
+  ASSERT_TRUE(wait_for([&] { return pauses() == 2; })) << notes(id);
+  EXPECT_NE(notes(id).rfind("pause:interlock open: door_closed open"), std::string::npos);
   EXPECT_EQ(wait_state(id, "paused"), "paused");
   EXPECT_EQ(cell_->moves(), moves);
   open = false;
