@@ -371,7 +371,8 @@ TEST_F(Orchestration, LinearPathTestReportsPathCharacteristics) {
   const json rec = run(id);
   const json& ch = rec["results"]["characteristics"];
   ASSERT_TRUE(ch.contains("AT_p")) << ch.dump();
-  EXPECT_NEAR(ch["AT_p"].get<double>(), 0.2, 0.03);
+  // P2 -> P4 runs along (1,1,1)/sqrt(3): AT is the offset's component across the path.
+  EXPECT_NEAR(ch["AT_p"].get<double>(), 0.2 * std::sqrt(2.0 / 3.0), 0.02);
   EXPECT_EQ(ch["command"]["type"], "line");
   EXPECT_EQ(rec["results"]["path_metrics"].size(), 2u);  // the recorded P2->P4 of each cycle
 }
