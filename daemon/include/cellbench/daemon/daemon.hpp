@@ -58,6 +58,8 @@ class Daemon {
   Storage& storage();
   ControlServer& control();
   boost::asio::io_context& io();
+  /// The daemon's logger (the caller's sinks plus the `log` topic), for device layers.
+  [[nodiscard]] std::shared_ptr<spdlog::logger> logger() const;
 
   /// Runs `f` on the io thread.
   void post(std::function<void()> f);
