@@ -443,6 +443,7 @@ ControlServer& Daemon::control() {
   return *impl_->control_;
 }
 boost::asio::io_context& Daemon::io() { return impl_->io_; }
+std::shared_ptr<spdlog::logger> Daemon::logger() const { return impl_->log_; }
 void Daemon::post(std::function<void()> f) { boost::asio::post(impl_->io_, std::move(f)); }
 void Daemon::publish(const std::string& topic, const nlohmann::json& params) {
   impl_->publish(topic, params);
