@@ -56,10 +56,10 @@ TEST_F(CalibrationTruth, JointCalibrationRecoversTheTruthWithinItsSigma) {
   CB_SKIP_IF_MISSING(started, "calibrate", "the run orchestrator (H2)");
   ASSERT_TRUE(started.contains("result")) << started.dump();
   const std::int64_t id = started["result"]["run_id"];
-  const json end = wait_run_end(*rpc, id, 600s);
-  ASSERT_FALSE(end.is_null()) << "the calibration run did not end within 600 s";
+  const json end = wait_run_end_unpaused(*rpc, id, 240s);
+  ASSERT_FALSE(end.is_null()) << "the calibration run did not end within 240 s";
   const json run = rpc->result("runs.get", {{"id", id}});
-  ASSERT_EQ(end["to"], "done") << run.dump(2);
+  ASSERT_EQ(end["to"], "done") << end.dump() << "\n" << run.dump(2);
 
   ASSERT_TRUE(run["results"].contains("calibration")) << run["results"].dump(2);
   const json cal = run["results"]["calibration"];

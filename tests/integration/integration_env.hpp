@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -67,6 +68,34 @@ inline json wait_run_end(test::RpcConnection& rpc, std::int64_t run_id,
       },
       timeout);
   return n ? n->message["params"] : json();
+}
+
+/// Like wait_run_end(), but a run that stays paused for longer than `max_pause` (one that no
+/// link loss explains, so nothing will resume it) ends the wait at once: returns the `paused`
+/// transition's params (with "to": "paused") so that the test fails with its reason instead of
+/// timing out.
+inline json wait_run_end_unpaused(test::RpcConnection& rpc, std::int64_t run_id,
+                                  std::chrono::milliseconds timeout,
+                                  std::chrono::milliseconds max_pause = std::chrono::seconds(60)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  json paused;
+  for (;;) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return paused;
+    const auto wait =
+        paused.is_null() ? deadline - now
+                         : std::min<std::chrono::steady_clock::duration>(deadline - now, max_pause);
+    const auto n = rpc.wait_notification(
+        [&](const json& m) {
+          const json p = m.value("params", json::object());
+          return m.value("method", "") == "state" && p.value("run_id", std::int64_t{-1}) == run_id;
+        },
+        std::chrono::duration_cast<std::chrono::milliseconds>(wait));
+    if (!n) return paused;  // timeout, or paused for longer than max_pause
+    const json p = n->message["params"];
+    if (is_terminal(p.value("to", ""))) return p;
+    paused = p.value("to", "") == "paused" ? p : json();
+  }
 }
 
 /// Waits for a `state` notification of run `run_id` that satisfies `pred(params)`.

@@ -44,7 +44,7 @@ TEST_F(LinkLoss, TrackerStallAndEkiDropPauseAndTheRunCompletes) {
 
   // 1. Tracker stall while the run measures. 10 s: well beyond the orchestrator's grace period
   // for a link that is down (0.3 s of host time), whether read as host or program seconds.
-  ASSERT_TRUE(wait_state(*rpc, id, to("measuring"), 300s)) << "the run never measured";
+  ASSERT_TRUE(wait_state(*rpc, id, to("measuring"), 120s)) << "the run never measured";
   const json stall =
       rpc->call("sim.fault", {{"device", "tracker"}, {"kind", "stall"}, {"duration_s", 10.0}});
   CB_SKIP_IF_MISSING(stall, "sim.fault", "the device layer (H1)");
@@ -59,7 +59,7 @@ TEST_F(LinkLoss, TrackerStallAndEkiDropPauseAndTheRunCompletes) {
   EXPECT_EQ(resumed->message["params"].value("event", ""), "resume") << resumed->message.dump();
 
   // 2. The EKI connection dropped while the robot moves.
-  ASSERT_TRUE(wait_state(*rpc, id, to("moving"), 300s)) << "the run did not move again";
+  ASSERT_TRUE(wait_state(*rpc, id, to("moving"), 120s)) << "the run did not move again";
   const json drop = rpc->call("sim.fault", {{"device", "eki"}, {"kind", "drop"}});
   ASSERT_TRUE(drop.contains("result")) << drop.dump();
   paused = wait_state(*rpc, id, to("paused"), 120s);
@@ -73,10 +73,10 @@ TEST_F(LinkLoss, TrackerStallAndEkiDropPauseAndTheRunCompletes) {
   EXPECT_EQ(resumed->message["params"].value("event", ""), "resume") << resumed->message.dump();
 
   // 3. It completes, with every pose of every cycle measured once.
-  const json end = wait_run_end(*rpc, id, 600s);
-  ASSERT_FALSE(end.is_null()) << "the run did not end within 600 s after the faults";
+  const json end = wait_run_end_unpaused(*rpc, id, 200s);
+  ASSERT_FALSE(end.is_null()) << "the run did not end within 200 s after the faults";
   const json run = rpc->result("runs.get", {{"id", id}});
-  ASSERT_EQ(end["to"], "done") << run.dump(2);
+  ASSERT_EQ(end["to"], "done") << end.dump() << "\n" << run.dump(2);
   int pauses = 0;
   int resumes = 0;
   for (const auto& t : run["transitions"]) {

@@ -109,10 +109,13 @@ TEST_F(PoseTruth, ApAndRpAgreeWithTheTruePositions) {
     const auto n = wait_state(
         *rpc, id,
         [](const json& p) {
-          return p.value("from", "") == "measuring" || is_terminal(p.value("to", ""));
+          return p.value("from", "") == "measuring" || is_terminal(p.value("to", "")) ||
+                 p.value("to", "") == "paused";
         },
-        600s);
-    ASSERT_TRUE(n) << "the pose test did not end within 600 s";
+        240s);
+    ASSERT_TRUE(n) << "the pose test did not end within 240 s";
+    // No link is lost in this test: a pause means the run is stuck.
+    ASSERT_NE(n->message["params"].value("to", ""), "paused") << n->message.dump();
     if (n->message["params"].value("from", "") == "measuring") {
       json times = json::array();
       for (int k = 0; k <= 2500; ++k) times.push_back(n->t_recv_us - k * 1000);
