@@ -108,7 +108,8 @@ TEST_F(CalibrationTruth, JointCalibrationRecoversTheTruthWithinItsSigma) {
   // The current calibration is the one just produced.
   const json q_current = find_key(current["result"], "q_tracker_robot");
   ASSERT_TRUE(q_current.is_array()) << current.dump();
-  EXPECT_LT(angle_between(quat(q_current), q_est), 1e-9) << current.dump();
+  // 1e-6 rad: acos near 1 resolves no better than ~1e-8.
+  EXPECT_LT(angle_between(quat(q_current), q_est), 1e-6) << current.dump();
 }
 
 }  // namespace
