@@ -56,10 +56,10 @@ TEST_F(CalibrationTruth, JointCalibrationRecoversTheTruthWithinItsSigma) {
   CB_SKIP_IF_MISSING(started, "calibrate", "the run orchestrator (H2)");
   ASSERT_TRUE(started.contains("result")) << started.dump();
   const std::int64_t id = started["result"]["run_id"];
-  const json end = wait_run_end(*rpc, id, 600s);
-  ASSERT_FALSE(end.is_null()) << "the calibration run did not end within 600 s";
+  const json end = wait_run_end_unpaused(*rpc, id, 240s);
+  ASSERT_FALSE(end.is_null()) << "the calibration run did not end within 240 s";
   const json run = rpc->result("runs.get", {{"id", id}});
-  ASSERT_EQ(end["to"], "done") << run.dump(2);
+  ASSERT_EQ(end["to"], "done") << end.dump() << "\n" << run.dump(2);
 
   ASSERT_TRUE(run["results"].contains("calibration")) << run["results"].dump(2);
   const json cal = run["results"]["calibration"];
@@ -108,7 +108,8 @@ TEST_F(CalibrationTruth, JointCalibrationRecoversTheTruthWithinItsSigma) {
   // The current calibration is the one just produced.
   const json q_current = find_key(current["result"], "q_tracker_robot");
   ASSERT_TRUE(q_current.is_array()) << current.dump();
-  EXPECT_LT(angle_between(quat(q_current), q_est), 1e-9) << current.dump();
+  // 1e-6 rad: acos near 1 resolves no better than ~1e-8.
+  EXPECT_LT(angle_between(quat(q_current), q_est), 1e-6) << current.dump();
 }
 
 }  // namespace
