@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -119,7 +120,23 @@ int run(int argc, char** argv) {
     });
     interlocks.on_close([&notifier] { notifier.status("running; interlocks closed"); });
     cellbench::daemon::ServiceWatchdog watchdog(daemon, notifier);
-    cellbench::daemon::register_debug_methods(daemon);
+    // The RSI reply thread must keep looping (it wakes at least every 50 ms): a heartbeat that
+    // has not moved for a second means the thread is stuck, and systemd should restart us.
+    watchdog.add_check("rsi", [&devices, last = std::optional<std::uint64_t>{},
+                               since = std::chrono::steady_clock::now()]() mutable {
+      const auto beat = devices.rsi_robot().rsi_heartbeat();
+      const auto now = std::chrono::steady_clock::now();
+      if (!beat || beat != last) {
+        last = beat;
+        since = now;
+        return std::string();
+      }
+      return now - since > std::chrono::seconds(1)
+                 ? std::string("reply thread stuck (no loop iteration for over 1 s)")
+                 : std::string();
+    });
+    cellbench::daemon::register_debug_methods(
+        daemon, [&devices](double s) { return devices.rsi_robot().debug_stall_rsi(s); });
     daemon.on_stopping([&notifier] { notifier.stopping("stopping"); });
     // Destroyed first: the io thread (status providers, watchdog timer) ends before the
     // components it uses, also when something below throws.

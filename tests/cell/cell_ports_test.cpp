@@ -226,6 +226,12 @@ TEST_F(CellPorts, TrackerFramesCarryHostTimesThatMatchTheTruth) {
   EXPECT_DOUBLE_EQ(tracker_->frame_rate_hz(), config_.tracker.frame_rate_hz * kTimeScale);
   ASSERT_TRUE(wait_for([&] { return robot_->connected(); })) << robot_->problem();
   const Eigen::Isometry3d T = tracker_from_robot(config_);
+  // The host/device offset is a minimum filter over the last 256 frames (NdiLinkConfig): let it
+  // see a full window first, so that one fast reply has been among them also on a loaded host.
+  const std::int64_t t_connected = now_us();
+  ASSERT_TRUE(wait_for([&] {
+    return tracker_->history("tcp_marker", t_connected, now_us()).size() >= 300;
+  })) << "the tracker did not stream 300 frames";
 
   // Move while frames arrive: the marker observed at t_host_us must be where the truth says it
   // was at that host time (noise 0.01 mm; a host-time error of 1 ms moves it < 0.3 mm here).

@@ -235,6 +235,45 @@ TEST_F(SystemdNotify, ReadyWatchdogStallStatusStopping) {
   EXPECT_EQ(d.wait_exit(), 0);
 }
 
+TEST_F(SystemdNotify, StuckRsiReplyThreadStopsTheWatchdog) {
+  doc_["daemon"]["debug"] = {{"allow_stall", true}};
+  NotifySocket notify((dir_.path() / "notify.sock").string());
+  Daemon d({"--config", config(), "--log", "console"},
+           {"NOTIFY_SOCKET=" + notify.path(), "WATCHDOG_USEC=400000"});
+  const auto ready = notify.wait([](const auto& m) { return has_line(m, "READY=1"); });
+  ASSERT_TRUE(ready) << "no READY=1";
+  auto client = ControlClient::connect_unix(socket());
+  // The simulated KRC streams RSI to the daemon; the reply thread runs once RSI is up.
+  const auto deadline = Clock::now() + kWait;
+  json r;
+  do {
+    r = json::parse(client.call("debug.stall", R"({"seconds": 3.0, "loop": "rsi"})"));
+    if (r.contains("result")) break;
+    std::this_thread::sleep_for(100ms);
+  } while (Clock::now() < deadline);
+  ASSERT_TRUE(r.contains("result")) << r.dump();
+  const auto stalled_at = Clock::now();
+  const auto unhealthy = notify.wait([&](const auto& m) {
+    return m.at > stalled_at &&
+           m.text.find("STATUS=unhealthy: rsi: reply thread stuck") != std::string::npos;
+  });
+  ASSERT_TRUE(unhealthy) << "the stuck RSI thread was not reported";
+  const auto healthy =
+      notify.wait([&](const auto& m) { return m.at > stalled_at && has_line(m, "STATUS=running"); },
+                  *unhealthy);
+  ASSERT_TRUE(healthy) << "healthy again after the stall";
+  const auto msgs = notify.messages();
+  for (std::size_t i = *unhealthy; i < *healthy; ++i) {
+    EXPECT_FALSE(has_line(msgs[i], "WATCHDOG=1")) << "fed while the RSI thread was stuck";
+  }
+  EXPECT_TRUE(notify.wait([](const auto& m) { return has_line(m, "WATCHDOG=1"); }, *healthy))
+      << "pings resume";
+  const json bad = json::parse(client.call("debug.stall", R"({"seconds": 1.0, "loop": "eki"})"));
+  EXPECT_EQ(bad.at("error").at("code"), -32602) << bad.dump();
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait_exit(), 0);
+}
+
 TEST_F(SystemdNotify, StallIsOffByDefaultAndNoWatchdogWithoutSystemd) {
   NotifySocket notify((dir_.path() / "notify.sock").string());
   Daemon d({"--config", config(), "--log", "console"}, {"NOTIFY_SOCKET=" + notify.path()});

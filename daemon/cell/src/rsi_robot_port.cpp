@@ -303,6 +303,19 @@ void RsiRobotPort::pause_rsi(double duration_s) {
   m.cv.notify_all();
 }
 
+std::optional<std::uint64_t> RsiRobotPort::rsi_heartbeat() const {
+  const std::lock_guard lock(impl_->mutex);
+  if (!impl_->link || impl_->rsi_paused || !impl_->link->running()) return std::nullopt;
+  return impl_->link->heartbeat();
+}
+
+bool RsiRobotPort::debug_stall_rsi(double seconds) {
+  const std::lock_guard lock(impl_->mutex);
+  if (!impl_->link || impl_->rsi_paused || !impl_->link->running()) return false;
+  impl_->link->debug_stall(seconds);
+  return true;
+}
+
 RsiRobotPortStats RsiRobotPort::stats() const {
   const std::lock_guard lock(impl_->mutex);
   RsiRobotPortStats s = impl_->stats;

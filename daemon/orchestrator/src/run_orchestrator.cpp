@@ -828,9 +828,11 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
         t_arrived_us + host_us(o_.run.settling.timeout_s), true);
     if (!ok) {
       if (static_cast<int>(last_n) < min_frames) {
-        throw LinkLost{"marker not visible at " + s.label + " (" + std::to_string(last_n) +
-                           " frames in the settling window)",
-                       false};
+        const std::int64_t t = now_us();
+        throw too_few_frames(
+            s.label, "settling",
+            tracker_.history(o_.tracker_tool, std::max(t - window_us, t_arrived_us), t),
+            min_frames);
       }
       throw RunFailure("no stabilisation at " + s.label + " within " +
                        fmt(o_.run.settling.timeout_s) + " s: marker spread " + fmt(last_spread) +
@@ -839,29 +841,64 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
     return now_us();
   }
 
+  /// Frames a window must hold: a quarter of the nominal rate, at least 3. The tracker port polls
+  /// the device, so on a loaded host (or a fast time scale) it sees fewer frames than the device
+  /// makes; fewer frames make a noisier mean, not a wrong one.
   [[nodiscard]] int min_frames_for(std::int64_t window_us) const {
     const double expected = tracker_.frame_rate_hz() * static_cast<double>(window_us) * 1e-6;
-    return std::max(3, static_cast<int>(0.5 * expected));
+    return std::max(3, static_cast<int>(0.25 * expected));
+  }
+
+  /// Why a window held too few visible frames: the marker was reported but not visible (occluded,
+  /// out of volume: the operator must look, no automatic resume), or too few frames arrived at all
+  /// (the tracker link or the host is too slow: resumes by itself like a link loss).
+  [[nodiscard]] static LinkLost too_few_frames(const std::string& label, const char* window,
+                                               const std::vector<daemon::TrackerObservation>& all,
+                                               int min_frames) {
+    const auto n_visible = static_cast<int>(
+        std::count_if(all.begin(), all.end(), [](const auto& f) { return f.visible; }));
+    const auto n_all = static_cast<int>(all.size());
+    if (n_all >= min_frames) {
+      return LinkLost{"marker not visible at " + label + " (" + std::to_string(n_visible) + " of " +
+                          std::to_string(n_all) + " frames visible in the " + window + " window)",
+                      false};
+    }
+    return LinkLost{"tracker: only " + std::to_string(n_all) + " frames in the " + window +
+                        " window at " + label + " (at least " + std::to_string(min_frames) +
+                        " needed)",
+                    true};
   }
 
   daemon::StationaryMeasurement average(const Step& s, const kuka::MoveCommand& cmd,
                                         std::int64_t t_arrived_us, std::int64_t t_settled_us) {
     const std::int64_t t0 = t_settled_us;
-    const std::int64_t t1 = t0 + host_us(o_.run.measure_window_s);
+    std::int64_t t1 = t0 + host_us(o_.run.measure_window_s);
     (void)wait_until(
         [&] {
           const auto l = tracker_.latest(o_.tracker_tool);
           return now_us() >= t1 && l && l->t_host_us >= t1;
         },
         t1 + host_us(o_.run.measure_window_s) + 2'000'000, true);
-    const auto frames = visible(tracker_.history(o_.tracker_tool, t0, t1));
+    const int min_frames = min_frames_for(t1 - t0);
+    auto frames = visible(tracker_.history(o_.tracker_tool, t0, t1));
+    if (static_cast<int>(frames.size()) < min_frames) {
+      // Too few frames arrived (a slow poll under load): extend the window, the robot is still
+      // held, for up to two more windows before giving up.
+      const std::int64_t t_limit = t1 + 2 * (t1 - t0);
+      (void)wait_until(
+          [&] {
+            t1 = now_us();
+            frames = visible(tracker_.history(o_.tracker_tool, t0, t1));
+            return static_cast<int>(frames.size()) >= min_frames || t1 >= t_limit;
+          },
+          t_limit + 1'000'000, true);
+    }
+    if (static_cast<int>(frames.size()) < min_frames) {
+      throw too_few_frames(s.label, "measurement", tracker_.history(o_.tracker_tool, t0, t1),
+                           min_frames);
+    }
     const auto lat = static_cast<std::int64_t>(latency() * 1e6);
     const auto states = robot_.history(t0 - lat, t1 - lat);
-    if (static_cast<int>(frames.size()) < min_frames_for(t1 - t0)) {
-      throw LinkLost{"marker not visible at " + s.label + " (" + std::to_string(frames.size()) +
-                         " frames in the measurement window)",
-                     false};
-    }
     if (states.empty()) throw LinkLost{"no robot state in the measurement window", true};
     daemon::StationaryMeasurement m;
     m.label = s.label;

@@ -78,6 +78,8 @@ struct RsiLink::Impl {
   SpscRing<RsiState, kRingCapacity> ring;
   CorrectionSlot correction;
   std::atomic<bool> stop_flag{false};
+  std::atomic<std::uint64_t> heartbeat{0};
+  std::atomic<std::int64_t> stall_ns{0};  // debug_stall(): sleep this long, then clear
 
   // Statistics: written by the reply thread only, read by anyone.
   std::atomic<std::uint64_t> cycles{0}, late{0}, malformed{0}, overflow{0}, send_errors{0},
@@ -107,6 +109,11 @@ struct RsiLink::Impl {
     std::uint64_t min_step = ~std::uint64_t{0};
 
     while (!stop_requested.load(std::memory_order_relaxed)) {
+      bump(heartbeat);
+      if (const std::int64_t stall = stall_ns.load(std::memory_order_relaxed); stall > 0) {
+        stall_ns.store(0, std::memory_order_relaxed);
+        std::this_thread::sleep_for(std::chrono::nanoseconds(stall));
+      }
       pollfd pfd{fd, POLLIN, 0};
       // The wait is bounded so that stop() is honoured within 50 ms.
       const int pr = ::poll(&pfd, 1, 50);
@@ -227,6 +234,12 @@ void RsiLink::stop() {
 }
 
 bool RsiLink::running() const { return impl_->running.load(); }
+std::uint64_t RsiLink::heartbeat() const {
+  return impl_->heartbeat.load(std::memory_order_relaxed);
+}
+void RsiLink::debug_stall(double seconds) {
+  impl_->stall_ns.store(static_cast<std::int64_t>(seconds * 1e9), std::memory_order_relaxed);
+}
 std::uint16_t RsiLink::local_port() const { return impl_->port; }
 bool RsiLink::try_pop(RsiState& out) { return impl_->ring.try_pop(out); }
 void RsiLink::set_correction(const std::array<double, 6>& requested) {

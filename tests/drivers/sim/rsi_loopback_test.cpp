@@ -115,6 +115,26 @@ TEST(RsiLoopback, RsiTimeoutWhenTheDriverStopsAnswering) {
   EXPECT_EQ(sender.counters().max_delay, 11u);
 }
 
+TEST(RsiLoopback, HeartbeatAdvancesIdleAndStopsWhileTheThreadIsStalled) {
+  kuka::RsiLink link(link_config());
+  link.start();
+  // No controller: the loop still wakes every 50 ms.
+  const auto b0 = link.heartbeat();
+  ASSERT_TRUE(wait_for([&] { return link.heartbeat() >= b0 + 3; }));
+  // A stalled reply thread (what the systemd watchdog must notice) leaves the heartbeat still.
+  link.debug_stall(1.0);
+  const auto t0 = Clock::now();
+  ASSERT_TRUE(wait_for([&] {
+    const auto b = link.heartbeat();
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    return link.heartbeat() == b;
+  }));
+  const auto b1 = link.heartbeat();
+  ASSERT_TRUE(wait_for([&] { return link.heartbeat() > b1; }));
+  EXPECT_GE(Clock::now() - t0, std::chrono::milliseconds(200));
+  link.stop();
+}
+
 TEST(RsiLoopback, WrongSentypeIsNeverAcceptedAndTimesOut) {
   auto lc = link_config();
   lc.writer.sentype = "Other";

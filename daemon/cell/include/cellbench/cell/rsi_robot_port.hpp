@@ -79,6 +79,11 @@ class RsiRobotPort final : public daemon::RobotPort {
   void pause_rsi(double duration_s);
 
   [[nodiscard]] RsiRobotPortStats stats() const;
+  /// The RSI reply thread's heartbeat (kuka::RsiLink::heartbeat()), nullopt while RSI is not
+  /// running (before start_rsi(), during pause_rsi()). For the systemd watchdog's RSI check.
+  [[nodiscard]] std::optional<std::uint64_t> rsi_heartbeat() const;
+  /// Diagnostics (debug.stall loop "rsi"): the reply thread sleeps `seconds`; false without RSI.
+  bool debug_stall_rsi(double seconds);
   [[nodiscard]] bool eki_connected() const;
   [[nodiscard]] const RsiRobotPortOptions& options() const { return options_; }
 

@@ -55,6 +55,14 @@ class RsiLink {
 
   RsiLinkStats stats() const;
 
+  /// Iterations of the reply loop so far: it advances at least every 50 ms while the thread runs
+  /// (each datagram, each empty poll), so a liveness check (the systemd watchdog) sees a stuck
+  /// thread as a value that stops changing.
+  std::uint64_t heartbeat() const;
+  /// Diagnostics only (daemon.debug.allow_stall): the reply thread sleeps `seconds` at its next
+  /// iteration, as a stuck thread would. Costs the cycle one relaxed atomic load.
+  void debug_stall(double seconds);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
