@@ -266,12 +266,16 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
     cv_.notify_all();
     if (stop_robot) robot_.stop();
     if (run_state_cb_) {
-      bool alarm = t.to == RunState::kFailed;
+      // Cell outputs: "test running" while the run may move the robot (not while paused or
+      // ended); "alarm" for a failed run, a drift alarm, or a pause caused by an interlock.
+      bool alarm =
+          t.to == RunState::kFailed ||
+          (t.to == RunState::kPaused && t.reason.find("interlock open") != std::string::npos);
       {
         std::lock_guard lock(m_);
         alarm = alarm || alarmed_;
       }
-      run_state_cb_(!daemon::is_terminal(t.to), alarm);
+      run_state_cb_(!daemon::is_terminal(t.to) && t.to != RunState::kPaused, alarm);
     }
   }
 
