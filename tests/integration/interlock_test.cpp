@@ -79,7 +79,18 @@ TEST_F(Interlocks, DoorOpeningMidMoveStopsPausesAndWaitsForTheOperator) {
   std::this_thread::sleep_for(1s);
   const std::int64_t t_b = now_us();
   // A resume while the door is open is refused by the motion permit: the run pauses again.
-  (void)rpc->call("run.resume", {{"id", id}});
+  const auto pauses = [&] {
+    int n = 0;
+    const json run = rpc->result("runs.get", {{"id", id}});
+    for (const auto& t : run["transitions"]) {
+      n += t["event"] == "pause" ? 1 : 0;
+    }
+    return n;
+  };
+  ASSERT_EQ(pauses(), 1);
+  ASSERT_TRUE(rpc->call("run.resume", {{"id", id}}).contains("result"));
+  EXPECT_TRUE(eventually([&] { return pauses() == 2; }, 10s))
+      << "a resume while the door is open must pause again";
   std::this_thread::sleep_for(1s);
   const std::int64_t t_c = now_us();
   const json at = rpc->result("sim.truth", {{"at_host_us", {t_a, t_b, t_c}}})["at"];
