@@ -66,6 +66,10 @@ int run(int argc, char** argv) {
   app.add_flag("--check", check, "validate the configuration and exit (0 ok, 78 bad)");
   app.add_option("--state-dir", state_dir, "override daemon.state_dir");
   app.add_option("--socket", socket, "override daemon.socket");
+  std::optional<double> time_scale;
+  app.add_option("--time-scale", time_scale,
+                 "override sim.time_scale (simulated cell only): > 1 runs the simulated world "
+                 "faster than real time");
   std::string log_target = "auto";
   app.add_option("--log", log_target, "log to: auto (journal under systemd), console, journal")
       ->check(CLI::IsMember({"auto", "console", "journal"}))
@@ -83,6 +87,7 @@ int run(int argc, char** argv) {
     cellbench::daemon::ConfigOverrides overrides;
     if (!state_dir.empty()) overrides.state_dir = state_dir;
     if (!socket.empty()) overrides.socket_path = socket;
+    overrides.time_scale = time_scale;
     cellbench::daemon::apply_overrides(config, overrides);
   } catch (const cellbench::daemon::ConfigError& e) {
     std::cerr << e.what() << "cellbenchd: " << e.issues().size()

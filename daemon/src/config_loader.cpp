@@ -893,6 +893,21 @@ void apply_overrides(Config& config, const ConfigOverrides& overrides) {
                                              "the resolved path " + config.daemon.socket_path +
                                              " is longer than 107 bytes"}});
   }
+  if (overrides.time_scale) {
+    const double ts = *overrides.time_scale;
+    if (!(ts > 0.0 && ts <= 100.0)) {
+      throw ConfigError(config.source,
+                        {{"sim.time_scale", "(--time-scale) must be in (0, 100], got " +
+                                                json(ts).dump()}});
+    }
+    if (!config.sim.krc.enabled && !config.sim.tracker.enabled) {
+      throw ConfigError(config.source,
+                        {{"sim.time_scale", "(--time-scale) needs a simulated KRC or tracker "
+                                            "(sim.krc.enabled or sim.tracker.enabled)"}});
+    }
+    config.sim.time_scale = ts;
+    doc["sim"]["time_scale"] = ts;
+  }
   doc["daemon"]["state_dir"] = config.daemon.state_dir;
   doc["daemon"]["socket"] = config.daemon.socket_path;
   config.effective_json = doc.dump();

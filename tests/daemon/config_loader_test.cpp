@@ -101,14 +101,36 @@ TEST(ConfigLoader, RelativePathsAndOverrides) {
   Config c = parse(doc);
   EXPECT_EQ(c.daemon.state_dir, "/base/state");
   EXPECT_EQ(c.daemon.socket_path, "/base/state/cellbench.sock");
-  cellbench::daemon::apply_overrides(c, {std::string("/tmp/other"), std::nullopt});
+  cellbench::daemon::apply_overrides(c, {std::string("/tmp/other"), std::nullopt, std::nullopt});
   EXPECT_EQ(c.daemon.state_dir, "/tmp/other");
   EXPECT_EQ(c.daemon.socket_path, "/tmp/other/cellbench.sock");
-  cellbench::daemon::apply_overrides(c, {std::nullopt, std::string("/tmp/x.sock")});
+  cellbench::daemon::apply_overrides(c, {std::nullopt, std::string("/tmp/x.sock"), std::nullopt});
   EXPECT_EQ(c.daemon.socket_path, "/tmp/x.sock");
   const auto eff = json::parse(c.effective_json);
   EXPECT_EQ(eff["daemon"]["socket"], "/tmp/x.sock");
   EXPECT_EQ(eff["daemon"]["state_dir"], "/tmp/other");
+}
+
+TEST(ConfigLoader, TimeScaleOverride) {
+  Config c = parse(sim_doc());
+  EXPECT_DOUBLE_EQ(c.sim.time_scale, 1.0);
+  cellbench::daemon::apply_overrides(c, {std::nullopt, std::nullopt, 8.0});
+  EXPECT_DOUBLE_EQ(c.sim.time_scale, 8.0);
+  EXPECT_DOUBLE_EQ(json::parse(c.effective_json)["sim"]["time_scale"].get<double>(), 8.0);
+  EXPECT_THROW(cellbench::daemon::apply_overrides(c, {std::nullopt, std::nullopt, 0.0}),
+               cellbench::daemon::ConfigError);
+  EXPECT_THROW(cellbench::daemon::apply_overrides(c, {std::nullopt, std::nullopt, 101.0}),
+               cellbench::daemon::ConfigError);
+  json hw = sim_doc();
+  hw["sim"]["krc"]["enabled"] = false;
+  hw["sim"]["tracker"]["enabled"] = false;
+  Config h = parse(hw);
+  try {
+    cellbench::daemon::apply_overrides(h, {std::nullopt, std::nullopt, 4.0});
+    ADD_FAILURE() << "a time scale without a simulated device was accepted";
+  } catch (const cellbench::daemon::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("sim.time_scale"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ConfigLoader, InvalidJsonNamesLineAndColumn) {

@@ -378,7 +378,7 @@ TEST_F(ControlApi, ASecondDaemonOnTheSameSocketFails) {
   start();
   auto config = cellbench::daemon::parse_config(doc_.dump(), "test.json", dir_);
   cellbench::daemon::apply_overrides(
-      config, {(dir_ / "second").string(), (dir_ / "cellbench.sock").string()});
+      config, {(dir_ / "second").string(), (dir_ / "cellbench.sock").string(), std::nullopt});
   Daemon second(std::move(config), {false, logger_});
   EXPECT_THROW(second.start(), std::runtime_error);
   auto c = connect();

@@ -16,6 +16,8 @@ inline constexpr int kExitConfig = 78;
 struct ConfigOverrides {
   std::optional<std::string> state_dir;
   std::optional<std::string> socket_path;
+  /// sim.time_scale (0, 100]; only valid when the config has a simulated KRC or tracker.
+  std::optional<double> time_scale;
 };
 
 /// Parses and validates a configuration document. Every key is checked; unknown and duplicate keys
