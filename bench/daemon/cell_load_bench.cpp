@@ -160,6 +160,7 @@ int run(int argc, char** argv) {
   int c_fifo = 70;
   bool keep = false;
   double max_ratio = 1.5;
+  double report_s = 30.0;
   app.add_option("--cycles", cycles, "RSI cycles per responder (4 ms each)")->capture_default_str();
   app.add_option("--cellbenchd", daemon_binary, "the daemon binary")->capture_default_str();
   app.add_option("--sim-json", sim_json, "base configuration")->capture_default_str();
@@ -169,6 +170,8 @@ int run(int argc, char** argv) {
   app.add_option("--c-fifo", c_fifo, "SCHED_FIFO priority of the C responder (0: SCHED_OTHER)")
       ->capture_default_str();
   app.add_option("--max-ratio", max_ratio, "goal: daemon p99.9 / C p99.9")->capture_default_str();
+  app.add_option("--report-s", report_s, "progress line every this many seconds")
+      ->capture_default_str();
   app.add_flag("--keep", keep, "keep the scratch directory (config, database, daemon log)");
   CLI11_PARSE(app, argc, argv);
 
@@ -269,7 +272,7 @@ int run(int argc, char** argv) {
     const auto a = cell_sender->counters();
     const auto b = c_sender.counters();
     if (a.sent >= cycles && b.sent >= cycles) break;
-    if (Clock::now() - last_report > 30s) {
+    if (Clock::now() - last_report > std::chrono::duration<double>(report_s)) {
       last_report = Clock::now();
       std::printf("  %5.0f s: daemon %llu cycles (%llu late), C %llu (%llu late), %d path tests\n",
                   std::chrono::duration<double>(last_report - t_start).count(),

@@ -38,6 +38,10 @@ RsiRobotPortOptions RsiRobotPortOptions::from_config(const daemon::Config& c) {
   o.rsi.writer.sentype = c.robot.rsi.sentype;
   o.rsi.writer.correction_tag = c.robot.rsi.correction.tag;
   o.rsi.writer.cartesian = c.robot.rsi.correction.type == "cartesian";
+  // The reply thread asks for SCHED_FIFO (RsiLinkConfig::realtime_priority, 70); without the
+  // permission (systemd LimitRTPRIO, CAP_SYS_NICE) it logs a warning and runs SCHED_OTHER.
+  // Under load this is what keeps replies on time (docs/kuka.md section 5, docs/performance.md).
+  o.rsi.realtime = true;
   o.eki.host = c.robot.eki.host;
   o.eki.port = static_cast<std::uint16_t>(c.robot.eki.port);
   o.eki.connect_timeout_s = c.robot.eki.timeout_ms / 1000.0;
