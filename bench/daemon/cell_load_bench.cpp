@@ -15,6 +15,11 @@
 // Both senders run SCHED_FIFO 80 (as the simulated controller in bench_rsi_latency). The C
 // responder runs SCHED_FIFO --c-fifo (default 70, the priority cellbenchd's RSI reply thread asks
 // for; 0 = SCHED_OTHER). The second sender's ticks are offset by half a cycle from the first.
+// The simulated devices' other threads (motion, EKI server, tracker) run SCHED_FIFO --sim-fifo
+// (60): they stand in for separate machines, and the RSI sender takes the motion thread's mutex
+// for every datagram, so a starved motion thread would show up as late cycles of the daemon.
+// A path test paused by the daemon and not resumed by it within 5 s (an interlock opening) is
+// resumed through run.resume and counted.
 //
 // Exit status: 0 goals met, 2 run completed but a goal missed (late cycles, or p99.9 ratio above
 // 1.5), 1 failure (the daemon died or exited non-zero, a path test failed, a subscriber was
@@ -158,6 +163,7 @@ int run(int argc, char** argv) {
   double tracker_hz = 400.0;
   int subscribers = 4;
   int c_fifo = 70;
+  int sim_fifo = 60;
   bool keep = false;
   double max_ratio = 1.5;
   double report_s = 30.0;
@@ -168,6 +174,10 @@ int run(int argc, char** argv) {
   app.add_option("--subscribers", subscribers, "control clients taking samples+metrics")
       ->capture_default_str();
   app.add_option("--c-fifo", c_fifo, "SCHED_FIFO priority of the C responder (0: SCHED_OTHER)")
+      ->capture_default_str();
+  app.add_option("--sim-fifo", sim_fifo,
+                 "SCHED_FIFO priority of the simulated KRC's motion thread, EKI server and the "
+                 "simulated tracker (0: SCHED_OTHER)")
       ->capture_default_str();
   app.add_option("--max-ratio", max_ratio, "goal: daemon p99.9 / C p99.9")->capture_default_str();
   app.add_option("--report-s", report_s, "progress line every this many seconds")
@@ -234,8 +244,20 @@ int run(int argc, char** argv) {
   control->result("calibration.set", calibration);
 
   // The devices come up: the daemon reconnects EKI and the tracker with its backoff.
+  // The simulated devices stand in for a controller and a tracker of their own: their threads
+  // (created now, inheriting this thread's policy) run SCHED_FIFO so that a starved motion thread
+  // (the RSI sender takes its mutex for every datagram) is not counted as a late reply.
+  const std::string sim_sched_error = bench::set_fifo(::pthread_self(), sim_fifo);
+  if (!sim_sched_error.empty()) {
+    std::printf("simulated devices: SCHED_FIFO %d not permitted (%s)\n", sim_fifo,
+                sim_sched_error.c_str());
+  }
   HarnessCell cell;
   cell.start(cell_settings);
+  if (sim_fifo > 0) {
+    const sched_param other{};
+    ::pthread_setschedparam(::pthread_self(), SCHED_OTHER, &other);
+  }
   CResponder c_responder(c_fifo);
   if (!c_responder.sched_error().empty()) {
     std::printf("C responder: SCHED_FIFO %d not permitted (%s); runs SCHED_OTHER\n", c_fifo,
@@ -262,6 +284,9 @@ int run(int argc, char** argv) {
   std::int64_t run_id = 0;
   int paths_done = 0;
   Clock::time_point paused_since{};
+  bool resume_sent = false;
+  int pauses = 0, operator_resumes = 0;
+  std::map<std::string, int> pause_reasons;
   auto last_report = t_start;
   for (;;) {
     if (!daemon.running()) return fail("cellbenchd exited during the measurement");
@@ -301,11 +326,23 @@ int run(int argc, char** argv) {
       if (paused_since != Clock::time_point{} && Clock::now() - paused_since > 60s) {
         return fail("path test " + std::to_string(run_id) + " stayed paused for 60 s");
       }
+      // A pause the daemon does not lift itself (an interlock opening: the PLC poll timed out)
+      // is resumed after 5 s, as an operator would, and counted.
+      if (paused_since != Clock::time_point{} && !resume_sent && Clock::now() - paused_since > 5s) {
+        const json r = control->call("run.resume", {{"reason", "benchmark harness"}});
+        resume_sent = true;
+        if (r.contains("result")) ++operator_resumes;
+      }
       continue;
     }
     const json p = n->message["params"];
     const std::string to = p.value("to", "");
     paused_since = to == "paused" ? Clock::now() : Clock::time_point{};
+    resume_sent = false;
+    if (to == "paused") {
+      ++pauses;
+      pause_reasons[p.value("reason", "?").substr(0, 60)]++;
+    }
     if (to == "done") {
       ++paths_done;
       run_id = 0;
@@ -357,6 +394,11 @@ int run(int argc, char** argv) {
   std::printf("daemon status tracker: frame_rate_hz %s, counters %s\n",
               status["tracker"].value("frame_rate_hz", json()).dump().c_str(),
               status["tracker"].value("counters", json()).dump().c_str());
+  std::printf("path-test pauses: %d (%d resumed by the harness after 5 s)\n", pauses,
+              operator_resumes);
+  for (const auto& [reason, count] : pause_reasons) {
+    std::printf("  %dx %s\n", count, reason.c_str());
+  }
   std::printf("notifications taken by %d subscribers:", subscribers);
   for (const auto& [topic, count] : topics) {
     std::printf(" %s %llu", topic.c_str(), static_cast<unsigned long long>(count));
