@@ -8,7 +8,8 @@
 // simulator's truth with --set-calibration), `test.start pose` (--pose-cycles, 5 poses), and
 // `test.start drift` with duration_s = --drift-hours * 3600 (program = simulated seconds).
 // Prints RSS at start / after calibration / after the pose test / after the drift run, the
-// maximum, the RSS slope over the drift run (least squares, and over its second half), CPU
+// maximum, the RSS slope over the drift run (least squares: whole run, second half, and from
+// 75 s after the daemon's start, when the ports' 60 s host histories are full), CPU
 // seconds per simulated hour, and the pose test's wall time from test.start to `done`.
 //
 // Exit status: 0, or 1 if the daemon dies or exits non-zero, a run does not end `done`, or a
@@ -291,10 +292,16 @@ int run(int argc, char** argv) {
     const double to_sim_h = 3600.0 / time_scale;  // host s per simulated h
     const double all = rss_slope_kib_per_s(samples, t0, t1) * to_sim_h;
     const double half = rss_slope_kib_per_s(samples, (t0 + t1) / 2, t1) * to_sim_h;
+    // The robot and tracker ports keep 60 s (host) of history from the daemon's start: RSS
+    // rises until it is full (RSI states at 250 Hz x time scale), so growth is judged after.
+    const double full_t = std::max(t0, 75.0);
+    const double full = rss_slope_kib_per_s(samples, full_t, t1) * to_sim_h;
     std::printf(
         "\nRSS slope over the drift run: %.1f KiB per simulated h (whole run), %.1f KiB "
-        "per simulated h (second half); RSS %+.1f MiB from its start to its end\n",
-        all, half, mib(drift->after.rss_kib - drift->before.rss_kib));
+        "per simulated h (second half), %.1f KiB per simulated h (from %.0f s after the "
+        "daemon's start, the 60 s histories full); RSS %+.1f MiB from its start to its "
+        "end\n",
+        all, half, full, full_t, mib(drift->after.rss_kib - drift->before.rss_kib));
   }
   if (pose) {
     std::printf(
