@@ -33,4 +33,5 @@ target_link_libraries(cellbenchd PRIVATE cellbench::options cellbench::daemon ce
                                          PkgConfig::LIBSYSTEMD)
 install(TARGETS cellbenchd RUNTIME DESTINATION bin)
 
+add_subdirectory(report)
 add_subdirectory(cli)

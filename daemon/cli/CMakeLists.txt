@@ -4,7 +4,8 @@ file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 cellbench_add_library(cli
   SOURCES ${CLI_SOURCES}
   PUBLIC_DEPS cellbench::calib cellbench::iso9283 cellbench::daemon
-  PRIVATE_DEPS nlohmann_json::nlohmann_json CLI11::CLI11 cellbench::tracker cellbench::kuka)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json CLI11::CLI11 cellbench::tracker cellbench::kuka
+               cellbench::report)
 
 add_executable(cellbench main.cpp)
 target_link_libraries(cellbench PRIVATE cellbench::options cellbench::cli)

@@ -275,6 +275,24 @@ RunExportResult export_run(const Storage& storage, std::int64_t run_id, const fs
       out.files.push_back(write_json(dir, "calibration.json", cal));
     }
   }
+  if (run->config_id) {
+    if (const auto c = storage.get_config_snapshot(*run->config_id)) {
+      // The snapshot is {source, config}: the effective configuration the daemon ran with.
+      json snap = parse_or_text(c->config_json);
+      if (snap.is_object() && snap.contains("config")) snap = snap["config"];
+      // The TCP token is a secret: not written into files that are handed around.
+      if (snap.is_object() && snap.contains("daemon") && snap["daemon"].is_object() &&
+          snap["daemon"].contains("tcp") && snap["daemon"]["tcp"].is_object() &&
+          snap["daemon"]["tcp"].contains("token")) {
+        snap["daemon"]["tcp"]["token"] = "(redacted)";
+      }
+      const json cfg{{"id", c->id},
+                     {"created_at_us", c->created_at_us},
+                     {"source", c->source},
+                     {"config", snap}};
+      out.files.push_back(write_json(dir, "config.json", cfg));
+    }
+  }
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include "cellbench/cli/command_context.hpp"
 #include "cellbench/cli/daemon_commands.hpp"
 #include "cellbench/cli/iso9283_commands.hpp"
+#include "cellbench/cli/report_commands.hpp"
 #include "cellbench/cli/rsi_commands.hpp"
 #include "cellbench/cli/run_commands.hpp"
 #include "cellbench/cli/tracker_commands.hpp"
@@ -23,6 +24,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   add_iso9283_commands(app, ctx);
   add_daemon_commands(app, ctx);
   add_run_commands(app, ctx);
+  add_report_command(app, ctx);
   add_tracker_commands(app, ctx);
   add_rsi_commands(app, ctx);
   try {
