@@ -43,3 +43,13 @@ add_dependencies(cli_run_progress_test cellbench)
 cellbench_add_test(cli_progress_display_test
   SOURCES progress_display_test.cpp
   LIBS cellbench::cli nlohmann_json::nlohmann_json)
+
+# `cellbench report` end to end on the simulated cell (cellbenchd time-scaled), with the page
+# rendered in headless Chromium (Debian chromium; skipped without it unless CI=true).
+cellbench_add_test(cli_report_test
+  SOURCES report_cli_test.cpp
+  LIBS cellbench::test_daemon)
+target_compile_definitions(cli_report_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>"
+                                                   CELLBENCHD="$<TARGET_FILE:cellbenchd>"
+                                                   CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+add_dependencies(cli_report_test cellbench cellbenchd)

@@ -98,3 +98,29 @@ TEST(SampleAnalysis, SpeedProfileOfAConstantVelocity) {
 
 }  // namespace
 }  // namespace cellbench::report
+
+namespace cellbench::report {
+namespace {
+
+TEST(SampleAnalysis, StationaryRangesAreWhereTheTargetStoodStill) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0.0, 0.01);
+  SampleTrack t;
+  for (int i = 0; i < 200; ++i) {
+    // Still for 60 samples, moving 1 mm per sample for 80, still for 60.
+    const double x = i < 60 ? 0.0 : (i < 140 ? (i - 60) * 1.0 : 80.0);
+    t.t_s.push_back(0.01 * i);
+    t.p_mm.push_back({x + n(rng), n(rng), n(rng)});
+  }
+  const auto r = stationary_ranges(t, 0.1, 15);
+  ASSERT_EQ(r.size(), 8U) << "4 blocks of 15 in each still part";
+  for (const auto& [a, b] : r) {
+    EXPECT_EQ(b - a, 14U);
+    EXPECT_TRUE(b < 60 || a >= 140) << a << ".." << b;
+  }
+  EXPECT_NEAR(estimate_noise_mm(t, r), 0.01, 0.002);
+  EXPECT_GT(estimate_noise_mm(t), 0.0);
+}
+
+}  // namespace
+}  // namespace cellbench::report

@@ -151,11 +151,18 @@ Samples robot_track(const CsvTable& t, std::int64_t t0_us, double time_scale) {
   const auto cx = t.require_column("x");
   const auto cy = t.require_column("y");
   const auto cz = t.require_column("z");
+  // The controller's IPOC (ms, program time) times the samples better than their host arrival
+  // (RSI replies are sent in bursts on a loaded host, and at a time scale 10 times as fast).
+  const auto ci = t.find_column("ipoc");
+  const double ipoc0 = ci && t.row_count() > 0 ? t.number(0, *ci) : 0.0;
   for (std::size_t i = 0; i < t.row_count(); ++i) {
     const auto us = static_cast<std::int64_t>(t.number(i, ct));
     if (!s.t_host_us.empty() && us <= s.t_host_us.back()) continue;
+    const double ts = ci ? (t.number(i, *ci) - ipoc0) * 1e-3
+                         : static_cast<double>(us - t0_us) * 1e-6 * time_scale;
+    if (!s.track.t_s.empty() && !(ts > s.track.t_s.back())) continue;
     s.t_host_us.push_back(us);
-    s.track.t_s.push_back(static_cast<double>(us - t0_us) * 1e-6 * time_scale);
+    s.track.t_s.push_back(ts);
     s.track.p_mm.push_back({t.number(i, cx), t.number(i, cy), t.number(i, cz)});
   }
   return s;
@@ -226,10 +233,10 @@ int make_report(CommandContext& ctx, const ReportOptions& o) {
                                          poses.require_column("cmd_z")};
     const std::array<std::size_t, 3> att{poses.require_column("x"), poses.require_column("y"),
                                          poses.require_column("z")};
-    const std::string test = ch.value("test", "");
     for (std::size_t i = 0; i < poses.row_count(); ++i) {
       report::AttainedPose a;
       a.pose = poses.text(i, cp);
+      if (ct) pose_times.push_back(static_cast<std::int64_t>(poses.number(i, *ct)));
       // The stationary measurement that ends a path-type run is no pose cluster.
       if (a.pose == "end") continue;
       a.cycle = static_cast<int>(poses.number(i, cc));
@@ -238,7 +245,6 @@ int make_report(CommandContext& ctx, const ReportOptions& o) {
         a.cmd_mm[k] = poses.number(i, cmd[k]);
         a.attained_mm[k] = poses.number(i, att[k]);
       }
-      if (ct) pose_times.push_back(static_cast<std::int64_t>(poses.number(i, *ct)));
       d.attained.push_back(std::move(a));
     }
   }
@@ -246,7 +252,30 @@ int make_report(CommandContext& ctx, const ReportOptions& o) {
   // Tracker frames: noise, frame period, frames per pose; path passes.
   const CsvTable trk = CsvTable::read_file((data / "tracker_samples.csv").string());
   const Samples tracker = tracker_track(trk, cal_result, target_port_handle(d.config), time_scale);
-  d.uncertainty.frame_noise_mm = report::estimate_noise_mm(tracker.track);
+  // The noise from the frames of the stationary measurement windows (moving, the target's
+  // accelerations would count as noise); without attained poses from all frames.
+  const double window_s = d.config.is_object()
+                              ? d.config.value("run", json::object()).value("measure_window_s", 1.0)
+                              : 1.0;
+  const auto half_us = static_cast<std::int64_t>(0.5 * window_s / time_scale * 1e6);
+  std::vector<std::pair<std::size_t, std::size_t>> windows;
+  std::vector<double> counts;
+  for (const auto t : pose_times) {
+    const auto lo =
+        std::lower_bound(tracker.t_host_us.begin(), tracker.t_host_us.end(), t - half_us);
+    const auto hi =
+        std::upper_bound(tracker.t_host_us.begin(), tracker.t_host_us.end(), t + half_us);
+    counts.push_back(static_cast<double>(hi - lo));
+    if (hi - lo >= 3) {
+      windows.emplace_back(static_cast<std::size_t>(lo - tracker.t_host_us.begin()),
+                           static_cast<std::size_t>(hi - tracker.t_host_us.begin()) - 1);
+    }
+  }
+  const bool from_windows = !windows.empty();
+  if (!from_windows) windows = report::stationary_ranges(tracker.track);
+  d.uncertainty.frame_noise_mm = windows.empty()
+                                     ? report::estimate_noise_mm(tracker.track)
+                                     : report::estimate_noise_mm(tracker.track, windows);
   d.uncertainty.instrument_mpe_mm = o.mpe_mm;
   d.uncertainty.registration_tre_mm = cal_result.contains("tre_mm") &&
                                               cal_result["tre_mm"].is_number() &&
@@ -264,24 +293,18 @@ int make_report(CommandContext& ctx, const ReportOptions& o) {
       dt.push_back(tracker.track.t_s[i] - tracker.track.t_s[i - 1]);
     }
     d.uncertainty.frame_period_s = median(dt);
-    // Frames within the averaging window about each attained pose's time (its middle).
-    const double window_s =
-        d.config.is_object() ? d.config.value("run", json::object()).value("measure_window_s", 1.0)
-                             : 1.0;
-    const auto half_us = static_cast<std::int64_t>(0.5 * window_s / time_scale * 1e6);
-    std::vector<double> counts;
-    for (const auto t : pose_times) {
-      const auto lo =
-          std::lower_bound(tracker.t_host_us.begin(), tracker.t_host_us.end(), t - half_us);
-      const auto hi =
-          std::upper_bound(tracker.t_host_us.begin(), tracker.t_host_us.end(), t + half_us);
-      counts.push_back(static_cast<double>(hi - lo));
-    }
     const double m = median(counts);
     d.uncertainty.frames_per_pose = std::isfinite(m) && m >= 1.0 ? m : 1.0;
   }
-  d.notes.push_back("position noise estimated from " + std::to_string(tracker.track.p_mm.size()) +
-                    " visible tracker frames of the target (median absolute second difference)");
+  d.notes.push_back(
+      "position noise estimated from the visible tracker frames of the target (" +
+      std::to_string(tracker.track.p_mm.size()) + " frames; " +
+      (windows.empty() ? std::string("all of them")
+       : from_windows
+           ? "those of the " + std::to_string(windows.size()) + " stationary measurement windows"
+           : "those of " + std::to_string(windows.size()) +
+                 " blocks of 15 frames within 0.1 mm, where the target stood still") +
+      ") by the median absolute second difference");
   d.notes.push_back(
       "frames per attained pose: median number of tracker frames within the "
       "averaging window (run.measure_window_s) about each attained pose");
@@ -334,13 +357,13 @@ int make_report(CommandContext& ctx, const ReportOptions& o) {
         const auto last = static_cast<std::size_t>(hi - robot.t_host_us.begin()) - 1;
         report::VelocityTrace v;
         v.cycle = p.cycle;
-        v.v_mm_s = report::speed_profile(robot.track, first, last, 2, t);
+        v.v_mm_s = report::speed_profile(robot.track, first, last, 8, t);
         for (auto& x : t) x -= robot.track.t_s[first];
         v.t_s = std::move(t);
         d.velocity.push_back(std::move(v));
       }
       d.velocity_source =
-          "robot (RIst flange position, central differences over 5 RSI cycles; "
+          "robot (RIst flange position, IPOC time, central differences over 17 RSI cycles; "
           "the flange moves as the TCP on a LIN of constant orientation)";
     }
     for (const auto& p : passes) d.path_passes.push_back(p);

@@ -75,7 +75,6 @@ class Builder {
     for (const auto& d : c.value("distance", json::array())) {
       const std::string g = text(d, "from") + "-" + text(d, "to");
       const std::size_t n = count(d, "n");
-      add(g, "D_c", num(d, "D_c"), "mm", kNaN, "7.3", n);
       for (const char* k : {"AD_p", "AD_x", "AD_y", "AD_z"}) {
         add(g, k, num(d, k), "mm", u_.distance_mm(pp, n), "7.3.2", n);
       }

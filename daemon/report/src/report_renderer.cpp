@@ -666,9 +666,11 @@ std::string ReportRenderer::html() const {
     }
     const json lat = res.value("latency", json());
     if (lat.is_object()) {
+      const bool estimated = lat.value("estimates", 0) > 0 && lat.contains("latency_s");
       body += para("Robot → tracker latency: " +
-                   (lat.contains("latency_s") ? fixed(num(lat, "latency_s") * 1000.0, 2) + " ms"
-                                              : std::string("-")) +
+                   (estimated ? fixed(num(lat, "latency_s") * 1000.0, 2) + " ms (" +
+                                    str(lat["estimates"]) + " estimates)"
+                              : std::string("not estimated")) +
                    (lat.contains("note") ? " (" + str(lat["note"]) + ")" : std::string()));
     }
     const json pm = res.value("path_metrics", json());

@@ -95,20 +95,51 @@ void measure_line_deviation(const SampleTrack& track, const std::array<double, 3
 }
 
 double estimate_noise_mm(const SampleTrack& track) {
-  const std::size_t n = track.p_mm.size();
-  if (n < 5) return std::numeric_limits<double>::quiet_NaN();
+  if (track.p_mm.empty()) return std::numeric_limits<double>::quiet_NaN();
+  return estimate_noise_mm(track, {{0, track.p_mm.size() - 1}});
+}
+
+double estimate_noise_mm(const SampleTrack& track,
+                         const std::vector<std::pair<std::size_t, std::size_t>>& ranges) {
   std::vector<double> d2;
-  d2.reserve(3 * (n - 2));
-  for (std::size_t i = 1; i + 1 < n; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      const auto kk = static_cast<std::size_t>(k);
-      d2.push_back(
-          std::fabs(track.p_mm[i + 1][kk] - 2.0 * track.p_mm[i][kk] + track.p_mm[i - 1][kk]));
+  for (const auto& [first, last_in] : ranges) {
+    if (track.p_mm.empty()) break;
+    const std::size_t last = std::min(last_in, track.p_mm.size() - 1);
+    for (std::size_t i = first + 1; i + 1 <= last; ++i) {
+      for (std::size_t k = 0; k < 3; ++k) {
+        d2.push_back(
+            std::fabs(track.p_mm[i + 1][k] - 2.0 * track.p_mm[i][k] + track.p_mm[i - 1][k]));
+      }
     }
   }
+  if (d2.size() < 9) return std::numeric_limits<double>::quiet_NaN();
   const auto mid = d2.begin() + static_cast<std::ptrdiff_t>(d2.size() / 2);
   std::nth_element(d2.begin(), mid, d2.end());
   return *mid / (0.6745 * std::sqrt(6.0));
+}
+
+std::vector<std::pair<std::size_t, std::size_t>> stationary_ranges(const SampleTrack& track,
+                                                                   double radius_mm,
+                                                                   std::size_t min_samples) {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  const std::size_t n = track.p_mm.size();
+  const std::size_t m = std::max<std::size_t>(3, min_samples);
+  for (std::size_t i = 0; i + m <= n;) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::size_t k = i; k < i + m; ++k) mean += vec(track.p_mm[k]);
+    mean /= static_cast<double>(m);
+    bool still = true;
+    for (std::size_t k = i; k < i + m && still; ++k) {
+      still = (vec(track.p_mm[k]) - mean).norm() <= radius_mm;
+    }
+    if (still) {
+      out.emplace_back(i, i + m - 1);
+      i += m;
+    } else {
+      ++i;
+    }
+  }
+  return out;
 }
 
 std::vector<double> speed_profile(const SampleTrack& track, std::size_t first, std::size_t last,

@@ -13,7 +13,8 @@ namespace {
 
 constexpr double kLeft = 64.0;
 constexpr double kRight = 16.0;
-constexpr double kTop = 30.0;
+constexpr double kTopPlain = 30.0;
+constexpr double kTopLegend = 44.0;
 constexpr double kBottom = 46.0;
 
 /// Tick step of about `target` ticks over `span`: 1, 2 or 5 times a power of ten.
@@ -184,8 +185,11 @@ std::string SvgPlot::render() const {
     ylo = y_lo_;
     yhi = y_hi_;
   }
+  bool has_legend = false;
+  for (const auto& s : series_) has_legend = has_legend || !s.label.empty();
+  const double top = has_legend ? kTopLegend : kTopPlain;
   const double pw = width_ - kLeft - kRight;
-  const double ph = height_ - kTop - kBottom;
+  const double ph = height_ - top - kBottom;
   double sx = pw / (xhi - xlo);
   double sy = ph / (yhi - ylo);
   if (equal_aspect_) {
@@ -200,27 +204,27 @@ std::string SvgPlot::render() const {
     sy = s;
   }
   const auto X = [&](double x) { return kLeft + (x - xlo) * sx; };
-  const auto Y = [&](double y) { return kTop + ph - (y - ylo) * sy; };
+  const auto Y = [&](double y) { return top + ph - (y - ylo) * sy; };
 
   std::ostringstream o;
   o << "<svg id=\"" << html_escape(id_) << "\" class=\"plot\" width=\"" << width_ << "\" height=\""
     << height_ << "\" viewBox=\"0 0 " << width_ << " " << height_ << "\" role=\"img\" aria-label=\""
     << html_escape(title_) << "\">";
   o << "<title>" << html_escape(title_) << "</title>";
-  o << "<rect class=\"frame\" x=\"" << px(kLeft) << "\" y=\"" << px(kTop) << "\" width=\"" << px(pw)
+  o << "<rect class=\"frame\" x=\"" << px(kLeft) << "\" y=\"" << px(top) << "\" width=\"" << px(pw)
     << "\" height=\"" << px(ph) << "\" fill=\"#fff\" stroke=\"#999\"/>";
   o << "<defs><clipPath id=\"" << html_escape(id_) << "-clip\"><rect x=\"" << px(kLeft) << "\" y=\""
-    << px(kTop) << "\" width=\"" << px(pw) << "\" height=\"" << px(ph) << "\"/></clipPath></defs>";
+    << px(top) << "\" width=\"" << px(pw) << "\" height=\"" << px(ph) << "\"/></clipPath></defs>";
 
   // Ticks and grid.
   o << "<g class=\"axes\" font-size=\"11\" fill=\"#333\">";
   if (!bar_chart) {
-    const double step = nice_step(xhi - xlo, std::max(2, static_cast<int>(pw / 80)));
+    const double step = nice_step(xhi - xlo, std::max(3, static_cast<int>(pw / 70)));
     const int dec = step_decimals(step);
     for (double t = std::ceil(xlo / step) * step; t <= xhi + 1e-9 * step; t += step) {
-      o << "<line x1=\"" << px(X(t)) << "\" y1=\"" << px(kTop) << "\" x2=\"" << px(X(t))
-        << "\" y2=\"" << px(kTop + ph) << "\" stroke=\"#e4e4e4\"/>";
-      o << "<text x=\"" << px(X(t)) << "\" y=\"" << px(kTop + ph + 14)
+      o << "<line x1=\"" << px(X(t)) << "\" y1=\"" << px(top) << "\" x2=\"" << px(X(t))
+        << "\" y2=\"" << px(top + ph) << "\" stroke=\"#e4e4e4\"/>";
+      o << "<text x=\"" << px(X(t)) << "\" y=\"" << px(top + ph + 14)
         << "\" text-anchor=\"middle\">" << fixed(t, dec) << "</text>";
     }
   } else {
@@ -228,17 +232,17 @@ std::string SvgPlot::render() const {
     for (std::size_t i = 0; i < bars_.size(); ++i) {
       const double x = X(static_cast<double>(i) + 0.5);
       if (rotate) {
-        o << "<text x=\"" << px(x) << "\" y=\"" << px(kTop + ph + 8)
+        o << "<text x=\"" << px(x) << "\" y=\"" << px(top + ph + 8)
           << "\" text-anchor=\"end\" font-size=\"9\" transform=\"rotate(-60 " << px(x) << " "
-          << px(kTop + ph + 8) << ")\">" << html_escape(bars_[i].category) << "</text>";
+          << px(top + ph + 8) << ")\">" << html_escape(bars_[i].category) << "</text>";
       } else {
-        o << "<text x=\"" << px(x) << "\" y=\"" << px(kTop + ph + 14)
-          << "\" text-anchor=\"middle\">" << html_escape(bars_[i].category) << "</text>";
+        o << "<text x=\"" << px(x) << "\" y=\"" << px(top + ph + 14) << "\" text-anchor=\"middle\">"
+          << html_escape(bars_[i].category) << "</text>";
       }
     }
   }
   {
-    const double step = nice_step(yhi - ylo, std::max(2, static_cast<int>(ph / 50)));
+    const double step = nice_step(yhi - ylo, std::max(3, static_cast<int>(ph / 45)));
     const int dec = step_decimals(step);
     for (double t = std::ceil(ylo / step) * step; t <= yhi + 1e-9 * step; t += step) {
       o << "<line x1=\"" << px(kLeft) << "\" y1=\"" << px(Y(t)) << "\" x2=\"" << px(kLeft + pw)
@@ -257,8 +261,8 @@ std::string SvgPlot::render() const {
       << "\" text-anchor=\"middle\" font-size=\"12\">" << html_escape(x_label_) << "</text>";
   }
   if (!y_label_.empty()) {
-    o << "<text x=\"14\" y=\"" << px(kTop + ph / 2) << "\" text-anchor=\"middle\" font-size=\"12\""
-      << " transform=\"rotate(-90 14 " << px(kTop + ph / 2) << ")\">" << html_escape(y_label_)
+    o << "<text x=\"14\" y=\"" << px(top + ph / 2) << "\" text-anchor=\"middle\" font-size=\"12\""
+      << " transform=\"rotate(-90 14 " << px(top + ph / 2) << ")\">" << html_escape(y_label_)
       << "</text>";
   }
 
@@ -317,26 +321,23 @@ std::string SvgPlot::render() const {
     if (!s.label.empty()) legend.push_back(&s);
   }
   if (!legend.empty()) {
-    const double lw = 150.0;
-    const double lx = kLeft + pw - lw - 6;
-    double ly = kTop + 6;
-    o << "<g class=\"legend\" font-size=\"10\"><rect x=\"" << px(lx) << "\" y=\"" << px(ly)
-      << "\" width=\"" << px(lw) << "\" height=\""
-      << px(14.0 * static_cast<double>(legend.size()) + 6)
-      << "\" fill=\"#fff\" fill-opacity=\"0.85\" stroke=\"#ccc\"/>";
+    // One row between the title and the plot area, so it never hides data.
+    double lx = kLeft;
+    const double ly = top - 4.0;
+    o << "<g class=\"legend\" font-size=\"10\">";
     for (const Series* s : legend) {
-      ly += 14;
       const std::string c = colour(s->colour);
       if (s->kind == Series::Kind::kPoints) {
-        o << "<circle cx=\"" << px(lx + 12) << "\" cy=\"" << px(ly - 3) << "\" r=\"3\" fill=\"" << c
+        o << "<circle cx=\"" << px(lx + 8) << "\" cy=\"" << px(ly - 3) << "\" r=\"3\" fill=\"" << c
           << "\"/>";
       } else {
-        o << "<line x1=\"" << px(lx + 4) << "\" y1=\"" << px(ly - 3) << "\" x2=\"" << px(lx + 20)
+        o << "<line x1=\"" << px(lx) << "\" y1=\"" << px(ly - 3) << "\" x2=\"" << px(lx + 16)
           << "\" y2=\"" << px(ly - 3) << "\" stroke=\"" << c << "\" stroke-width=\"2\""
           << (s->dashed ? " stroke-dasharray=\"4 2\"" : "") << "/>";
       }
-      o << "<text x=\"" << px(lx + 26) << "\" y=\"" << px(ly) << "\">" << html_escape(s->label)
+      o << "<text x=\"" << px(lx + 20) << "\" y=\"" << px(ly) << "\">" << html_escape(s->label)
         << "</text>";
+      lx += 28.0 + 6.0 * static_cast<double>(s->label.size());
     }
     o << "</g>";
   }

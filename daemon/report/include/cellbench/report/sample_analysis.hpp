@@ -3,6 +3,7 @@
 #include <array>
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cellbench::report {
@@ -47,6 +48,16 @@ void measure_line_deviation(const SampleTrack& track, const std::array<double, 3
 /// each axis, pooled, divided by 0.6745 sqrt 6 (for white noise the second difference has sigma
 /// sqrt 6 sigma; the median ignores the few samples that accelerate). NaN below 5 samples.
 [[nodiscard]] double estimate_noise_mm(const SampleTrack& track);
+/// The same over the index ranges [first, last] only (e.g. the stationary measurement windows:
+/// a moving target's accelerations would add to the second differences); pooled over ranges.
+[[nodiscard]] double estimate_noise_mm(
+    const SampleTrack& track, const std::vector<std::pair<std::size_t, std::size_t>>& ranges);
+
+/// Index ranges [first, last] of at least `min_samples` consecutive samples that all lie within
+/// `radius_mm` of the mean of their range: where the target stood still (for estimate_noise_mm
+/// when no measurement windows are known). Ranges are cut into blocks of `min_samples`.
+[[nodiscard]] std::vector<std::pair<std::size_t, std::size_t>> stationary_ranges(
+    const SampleTrack& track, double radius_mm = 0.1, std::size_t min_samples = 15);
 
 /// Speed |dp/dt| over samples i - half_window .. i + half_window (central differences), at the
 /// window's centre times; `t_out` receives those times.
