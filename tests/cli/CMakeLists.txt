@@ -44,7 +44,7 @@ cellbench_add_test(cli_progress_display_test
   SOURCES progress_display_test.cpp
   LIBS cellbench::cli nlohmann_json::nlohmann_json)
 
-# `cellbench report` end to end on the simulated cell (cellbenchd time-scaled), with the page
+# `cellbench report` end to end on the simulated cell (cellbenchd at sim.time_scale 5), with the page
 # rendered in headless Chromium (Debian chromium; skipped without it unless CI=true).
 cellbench_add_test(cli_report_test
   SOURCES report_cli_test.cpp

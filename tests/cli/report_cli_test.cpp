@@ -51,7 +51,7 @@ int count(const std::string& s, const std::string& what) {
 
 /// Starts a run with `method` and waits for its end; returns the run id (0 on failure). The
 /// machine running the tests may be loaded: a run that pauses on a stale stream is resumed (the
-/// operator's part), at most 5 times; what is tested here is the report, not the pause.
+/// operator's part), at most 20 times; what is tested here is the report, not the pause.
 std::int64_t run_to_end(RpcConnection& rpc, const std::string& method, const json& params) {
   const json r = rpc.call(method, params);
   EXPECT_TRUE(r.contains("result")) << method << ": " << r.dump();
@@ -69,7 +69,7 @@ std::int64_t run_to_end(RpcConnection& rpc, const std::string& method, const jso
     EXPECT_TRUE(n) << method << " run " << id << " did not end within 240 s";
     if (!n) return 0;
     const json p = n->message["params"];
-    if (p["to"] == "paused" && resumes < 5) {
+    if (p["to"] == "paused" && resumes < 20) {
       std::cerr << "run " << id << " paused (" << p.value("reason", "") << "): resuming\n";
       // It may resume by itself (a link back); an operator resume of a running run is refused.
       (void)rpc.call("run.resume", {{"id", id}, {"reason", "report test"}});
@@ -112,7 +112,7 @@ class ReportCli : public ::testing::Test {
       DaemonProcess::sim_config(kSimJson,
                                 {{"daemon", {{"state_dir", "state"}}},
                                  {"plc", nullptr},
-                                 {"sim", {{"time_scale", 10.0}, {"plc", {{"enabled", false}}}}}})};
+                                 {"sim", {{"time_scale", 5.0}, {"plc", {{"enabled", false}}}}}})};
 };
 
 TEST_F(ReportCli, PoseAndPathReportsOfTheSimulatedCell) {
@@ -221,6 +221,9 @@ TEST_F(ReportCli, PoseAndPathReportsOfTheSimulatedCell) {
     EXPECT_GT(c["max_deviation_mm"].get<double>(), 0.0);
     EXPECT_LT(c["max_deviation_mm"].get<double>(), pch["AT_p"].get<double>() + 1.0) << c.dump();
   }
+  // No attained poses here: the noise comes from the frames where the target stood still.
+  EXPECT_NEAR(presults["uncertainty"]["frame_noise_mm"].get<double>(), 0.01, 0.005)
+      << presults["uncertainty"].dump();
   EXPECT_NE(phtml.find("id=\"path-deviation-plot\""), std::string::npos);
   EXPECT_NE(phtml.find("id=\"velocity-profile-plot\""), std::string::npos);
   EXPECT_EQ(phtml.find("rp-sphere"), std::string::npos);

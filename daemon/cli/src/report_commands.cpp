@@ -144,30 +144,6 @@ Samples tracker_track(const CsvTable& t, const json& cal_result, std::optional<l
   return s;
 }
 
-/// Robot flange positions (RIst, base frame).
-Samples robot_track(const CsvTable& t, std::int64_t t0_us, double time_scale) {
-  Samples s;
-  const auto ct = t.require_column("t_host_us");
-  const auto cx = t.require_column("x");
-  const auto cy = t.require_column("y");
-  const auto cz = t.require_column("z");
-  // The controller's IPOC (ms, program time) times the samples better than their host arrival
-  // (RSI replies are sent in bursts on a loaded host, and at a time scale 10 times as fast).
-  const auto ci = t.find_column("ipoc");
-  const double ipoc0 = ci && t.row_count() > 0 ? t.number(0, *ci) : 0.0;
-  for (std::size_t i = 0; i < t.row_count(); ++i) {
-    const auto us = static_cast<std::int64_t>(t.number(i, ct));
-    if (!s.t_host_us.empty() && us <= s.t_host_us.back()) continue;
-    const double ts = ci ? (t.number(i, *ci) - ipoc0) * 1e-3
-                         : static_cast<double>(us - t0_us) * 1e-6 * time_scale;
-    if (!s.track.t_s.empty() && !(ts > s.track.t_s.back())) continue;
-    s.t_host_us.push_back(us);
-    s.track.t_s.push_back(ts);
-    s.track.p_mm.push_back({t.number(i, cx), t.number(i, cy), t.number(i, cz)});
-  }
-  return s;
-}
-
 struct ReportOptions {
   DaemonConnection conn;
   std::int64_t run = 0;
@@ -342,30 +318,28 @@ int make_report(CommandContext& ctx, const ReportOptions& o) {
         "path deviation: tracker frames mapped into the robot base frame with the "
         "run's calibration, cut into passes P2 → P4 along the command line, each "
         "pass associated with the ISO 9283 normal planes (iso9283 library)");
-    // Velocity profile from the robot's samples over each pass.
-    const CsvTable rob = CsvTable::read_file((data / "robot_samples.csv").string());
-    if (rob.row_count() > 0 && !tracker.t_host_us.empty()) {
-      const Samples robot = robot_track(rob, tracker.t_host_us.front(), time_scale);
-      for (const auto& p : passes) {
-        const std::int64_t t_from = tracker.t_host_us[p.first];
-        const std::int64_t t_to = tracker.t_host_us[p.last];
-        const auto lo = std::lower_bound(robot.t_host_us.begin(), robot.t_host_us.end(), t_from);
-        const auto hi = std::upper_bound(robot.t_host_us.begin(), robot.t_host_us.end(), t_to);
-        if (hi - lo < 5) continue;
-        std::vector<double> t;
-        const auto first = static_cast<std::size_t>(lo - robot.t_host_us.begin());
-        const auto last = static_cast<std::size_t>(hi - robot.t_host_us.begin()) - 1;
-        report::VelocityTrace v;
-        v.cycle = p.cycle;
-        v.v_mm_s = report::speed_profile(robot.track, first, last, 8, t);
-        for (auto& x : t) x -= robot.track.t_s[first];
-        v.t_s = std::move(t);
-        d.velocity.push_back(std::move(v));
-      }
-      d.velocity_source =
-          "robot (RIst flange position, IPOC time, central differences over 17 RSI cycles; "
-          "the flange moves as the TCP on a LIN of constant orientation)";
+    // Velocity profile over time from the tracker frames of each pass (the measured TCP). The
+    // robot's RIst samples are not used: on the time-scaled simulated cell their host times come
+    // in bursts and their positions step with the host's scheduling, which a speed magnifies.
+    for (const auto& p : passes) {
+      std::vector<double> t;
+      report::VelocityTrace v;
+      v.cycle = p.cycle;
+      // From 0.3 s before the pass to 0.3 s after it: the start and the stop are part of the
+      // profile (the pass itself begins when the target is already on its way).
+      const auto& ts = tracker.track.t_s;
+      const auto from = static_cast<std::size_t>(
+          std::lower_bound(ts.begin(), ts.end(), ts[p.first] - 0.3) - ts.begin());
+      const auto to = static_cast<std::size_t>(
+          std::upper_bound(ts.begin(), ts.end(), ts[p.last] + 0.3) - ts.begin());
+      v.v_mm_s = report::speed_profile(tracker.track, from, to == 0 ? 0 : to - 1, 2, t);
+      for (auto& x : t) x -= ts[p.first];
+      v.t_s = std::move(t);
+      if (!v.v_mm_s.empty()) d.velocity.push_back(std::move(v));
     }
+    d.velocity_source =
+        "the tracker frames (target position in the robot base frame, central differences over 5 "
+        "frames; time 0 where the pass leaves the start)";
     for (const auto& p : passes) d.path_passes.push_back(p);
   } else if (command.is_object()) {
     d.notes.push_back("path deviation per cycle is drawn for linear path tests only");

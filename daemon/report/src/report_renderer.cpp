@@ -627,7 +627,7 @@ std::string ReportRenderer::html() const {
         if (std::isfinite(d_.command_velocity_mm_s)) {
           p.add_hline("commanded", d_.command_velocity_mm_s, 8, true);
         }
-        body += figure(p.render(), "Speed from the " + d_.velocity_source + " samples.");
+        body += figure(p.render(), "Speed from " + d_.velocity_source + ".");
       }
       bool any = false;
       for (const auto& pass : d_.path_passes) any = any || !pass.speed_mm_s.empty();
