@@ -228,6 +228,14 @@ TEST_F(ReportCli, PoseAndPathReportsOfTheSimulatedCell) {
   EXPECT_NE(phtml.find("id=\"velocity-profile-plot\""), std::string::npos);
   EXPECT_EQ(phtml.find("rp-sphere"), std::string::npos);
 
+  // ---------------------------------------------------------------- the calibration's report
+  // No characteristics: the page still has every section and the residuals of the 8 poses.
+  const fs::path cd = report(cal);
+  const std::string chtml = read_text(cd / "report.html");
+  EXPECT_EQ(count(chtml, "<rect class=\"bar"), 8);
+  EXPECT_NE(chtml.find("No characteristics were computed"), std::string::npos);
+  EXPECT_EQ(json::parse(read_text(cd / "results.json"))["characteristics"].size(), 0U);
+
   // ---------------------------------------------------------------- headless Chromium
   const std::string chromium = find_chromium();
   if (chromium.empty()) {

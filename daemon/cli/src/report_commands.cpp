@@ -155,11 +155,11 @@ struct ReportOptions {
 int make_report(CommandContext& ctx, const ReportOptions& o) {
   const fs::path out = fs::absolute(o.out).lexically_normal();
   const fs::path data = out / "data";
+  auto client = o.conn.connect();
   std::error_code ec;
   fs::create_directories(out, ec);
   if (ec) throw ReportInputError("cannot create " + out.string() + ": " + ec.message());
 
-  auto client = o.conn.connect();
   json status;
   try {
     status = rpc_call(client, "status");
