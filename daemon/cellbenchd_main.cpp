@@ -98,6 +98,9 @@ int run(int argc, char** argv) {
   auto logger = make_logger(log_target);
   // A client that disconnects mid-write must not kill the daemon.
   std::signal(SIGPIPE, SIG_IGN);
+  // A file size limit (RLIMIT_FSIZE) makes writes fail with EFBIG, which the storage handles like a
+  // full disk (the run pauses, the data is held); the default action would kill the daemon.
+  std::signal(SIGXFSZ, SIG_IGN);
   const cellbench::daemon::SystemdNotifier notifier;
   try {
     cellbench::daemon::Daemon daemon(std::move(config), {true, logger});

@@ -341,6 +341,7 @@ void read_daemon(ObjectReader& r, DaemonConfig& d, const fs::path& base_dir) {
   r.integer("subscriber_queue_messages", d.subscriber_queue_messages, false, 8, 1000000);
   r.integer("sample_batch_interval_ms", d.sample_batch_interval_ms, false, 10, 200);
   r.integer("sample_queue_capacity", d.sample_queue_capacity, false, 1024, 10000000);
+  r.integer("max_db_mb", d.max_db_mb, false, 0, 16777216);
 }
 
 void read_robot(ObjectReader& r, RobotConfig& robot) {

@@ -106,6 +106,7 @@ class Daemon::Impl {
     so.db_path = std::filesystem::path(config_.daemon.state_dir) / "cellbench.db";
     so.batch_interval = std::chrono::milliseconds(config_.daemon.sample_batch_interval_ms);
     so.queue_capacity = static_cast<std::size_t>(config_.daemon.sample_queue_capacity);
+    so.max_db_bytes = static_cast<std::uint64_t>(config_.daemon.max_db_mb) << 20U;
     so.logger = log_;
     storage_ = std::make_unique<Storage>(std::move(so));
     for (const auto id : storage_->interrupted_runs()) {
@@ -231,12 +232,18 @@ class Daemon::Impl {
                         {"refused", cs.refused},     {"requests", cs.requests},
                         {"oversized", cs.oversized}, {"dropped_slow", cs.dropped_slow}};
     const auto st = storage_->stats();
-    s["storage"] = json{{"queued", st.queued},
-                        {"overflow", st.overflow},
-                        {"committed_batches", st.committed_batches},
-                        {"committed_samples", st.committed_samples},
-                        {"write_errors", st.write_errors},
-                        {"last_error", st.last_error}};
+    s["storage"] =
+        json{{"queued", st.queued},
+             {"overflow", st.overflow},
+             {"committed_batches", st.committed_batches},
+             {"committed_samples", st.committed_samples},
+             {"write_errors", st.write_errors},
+             {"last_error", st.last_error},
+             {"state", st.state},
+             {"fault", storage_->fault().value_or("")},
+             {"held", st.held},
+             {"lost", st.lost},
+             {"max_db_mb", st.max_db_bytes > 0 ? json(st.max_db_bytes >> 20U) : json(nullptr)}};
     s["interrupted_runs"] = storage_->interrupted_runs();
     for (const auto& [name, provider] : status_sections_) s[name] = provider();
     return s;

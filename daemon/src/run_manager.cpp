@@ -34,12 +34,20 @@ std::int64_t RunManager::begin_run(const std::string& kind, const std::string& p
 
 RunTransition RunManager::apply(RunEvent event, const std::string& note) {
   if (!active()) throw RunError("no run is active");
-  // Persist first: a transition that cannot be stored is not taken.
+  // Persist first: a transition that cannot be stored is not taken, unless it stops motion (pause,
+  // abort, fail): those are taken anyway, the reason says they were not stored, and a restart
+  // finds the run active in the database and marks it interrupted.
   RunStateMachine next = machine_;
   RunTransition t = next.apply(event, note);
   if (!t.accepted) return t;
-  storage_.record_transition(run_->id, std::string(to_string(t.from)), std::string(to_string(t.to)),
-                             std::string(to_string(t.event)), t.reason, is_terminal(t.to));
+  try {
+    storage_.record_transition(run_->id, std::string(to_string(t.from)),
+                               std::string(to_string(t.to)), std::string(to_string(t.event)),
+                               t.reason, is_terminal(t.to));
+  } catch (const StorageError& e) {
+    if (event != RunEvent::kPause && event != RunEvent::kAbort && event != RunEvent::kFail) throw;
+    t.reason += std::string(t.reason.empty() ? "" : " ") + "(not stored: " + e.what() + ")";
+  }
   machine_ = next;
   if (notify_) notify_(run_->id, t);
   if (driver_ != nullptr) driver_->on_transition(run_->id, t);

@@ -2,8 +2,12 @@
 
 #include <spdlog/spdlog.h>
 #include <sqlite3.h>
+#include <sys/statvfs.h>
 
+#include <algorithm>
 #include <array>
+#include <atomic>
+#include <cerrno>
 #include <condition_variable>
 #include <deque>
 #include <future>
@@ -73,6 +77,16 @@ std::int64_t wall_us() {
       .count();
 }
 
+/// A StorageError for result code `rc` of `db`; full() for lack of space (SQLITE_FULL, or an I/O
+/// error whose errno says so: a full disk, a quota, RLIMIT_FSIZE).
+StorageError sqlite_error(sqlite3* db, int rc, const std::string& what) {
+  const int primary = rc & 0xff;
+  const int err = db != nullptr ? sqlite3_system_errno(db) : 0;
+  const bool full = primary == SQLITE_FULL ||
+                    (primary == SQLITE_IOERR && (err == ENOSPC || err == EDQUOT || err == EFBIG));
+  return StorageError("storage: " + what, full);
+}
+
 /// RAII sqlite3 connection.
 class Db {
  public:
@@ -93,10 +107,11 @@ class Db {
   void exec(std::string_view sql) const {
     char* err = nullptr;
     const std::string text(sql);
-    if (sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    const int rc = sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &err);
+    if (rc != SQLITE_OK) {
       std::string msg = err != nullptr ? err : sqlite3_errmsg(db_);
       sqlite3_free(err);
-      throw StorageError("storage: " + msg);
+      throw sqlite_error(db_, rc, msg);
     }
   }
 
@@ -139,7 +154,7 @@ class Stmt {
     const int rc = sqlite3_step(stmt_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    throw StorageError(std::string("storage: ") + sqlite3_errmsg(db_));
+    throw sqlite_error(db_, rc, sqlite3_errmsg(db_));
   }
   void run() {
     step();
@@ -212,6 +227,9 @@ RunRecord read_run(Stmt& s) {
 
 using Sample = std::variant<RobotSample, TrackerSample, AttainedPose>;
 
+/// Free space above which a full database is blamed on daemon.max_db_mb, not on the disk.
+constexpr std::uint64_t kDiskRoomBytes = 64ULL << 20U;
+
 }  // namespace
 
 class Storage::Impl {
@@ -238,8 +256,10 @@ class Storage::Impl {
     writer_db_->exec("PRAGMA foreign_keys=ON");
     migrate(*writer_db_);
     mark_interrupted();
+    init_limits();
     reader_db_ = std::make_unique<Db>(options_.db_path, SQLITE_OPEN_READONLY);
     prepare_inserts();
+    stats_.max_db_bytes = options_.max_db_bytes;
     thread_ = std::thread([this] { writer_loop(); });
   }
 
@@ -293,8 +313,26 @@ class Storage::Impl {
   StorageStats stats() const {
     std::lock_guard lock(mutex_);
     StorageStats s = stats_;
-    s.queued = samples_.size();
+    s.queued = samples_.size() + in_flight_;
     return s;
+  }
+
+  std::optional<std::string> fault() const {
+    if (!failing_.load(std::memory_order_acquire)) return std::nullopt;
+    std::lock_guard lock(mutex_);
+    return fault_;
+  }
+
+  void simulate_full(std::chrono::milliseconds duration) {
+    call<int>([this, duration](const Db& db) {
+      sim_full_pages_ = page_count(db);
+      sim_full_until_ = std::chrono::steady_clock::now() + duration;
+      if (options_.logger) {
+        options_.logger->warn("storage: simulating a full disk at {} pages for {} ms",
+                              sim_full_pages_, duration.count());
+      }
+      return 0;
+    });
   }
 
   std::vector<std::int64_t> interrupted;
@@ -374,9 +412,70 @@ class Storage::Impl {
     st.run();
   }
 
-  void commit_batch(std::deque<Sample>& batch) {
+  static std::uint64_t pragma_u64(const Db& db, const std::string& sql) {
+    Stmt s(db, sql);
+    return s.step() ? static_cast<std::uint64_t>(s.i64(0)) : 0;
+  }
+  static std::uint64_t page_count(const Db& db) { return pragma_u64(db, "PRAGMA page_count"); }
+
+  void init_limits() {
+    const Db& db = *writer_db_;
+    default_max_pages_ = pragma_u64(db, "PRAGMA max_page_count");
+    current_max_pages_ = default_max_pages_;
+    const std::uint64_t page = std::max<std::uint64_t>(1, pragma_u64(db, "PRAGMA page_size"));
+    reserve_pages_ = (Storage::kControlReserveBytes + page - 1) / page;
+    if (options_.max_db_bytes > 0) {
+      cap_pages_ = std::max<std::uint64_t>(1, options_.max_db_bytes / page);
+      const std::uint64_t now_pages = page_count(db);
+      if (now_pages >= cap_pages_ && options_.logger) {
+        options_.logger->warn(
+            "storage: {} is already {} bytes, at or beyond its cap of {} bytes: no samples can be "
+            "stored until the cap is raised",
+            options_.db_path.string(), now_pages * page, options_.max_db_bytes);
+      }
+    }
+  }
+
+  [[nodiscard]] bool sim_full_active() const {
+    return sim_full_pages_ > 0 && std::chrono::steady_clock::now() < sim_full_until_;
+  }
+
+  /// PRAGMA max_page_count for a sample batch (`samples`) or a synchronous record (the cap plus
+  /// the reserve). Per connection; only the writer connection writes.
+  void apply_limit(bool samples) {
+    std::uint64_t limit = cap_pages_;
+    if (sim_full_active()) limit = limit > 0 ? std::min(limit, sim_full_pages_) : sim_full_pages_;
+    if (limit > 0 && !samples) limit += reserve_pages_;
+    const std::uint64_t want = limit > 0 ? limit : default_max_pages_;
+    if (want == current_max_pages_) return;
+    (void)pragma_u64(*writer_db_, "PRAGMA max_page_count=" + std::to_string(want));
+    current_max_pages_ = want;
+  }
+
+  /// Why the batch could not be stored, for fault() and the logs.
+  std::string describe_failure(const StorageError& e) const {
+    if (!e.full()) return std::string("cannot write the database: ") + e.what();
+    if (sim_full_active()) return "the disk is full (simulated: sim.fault storage full)";
+    // SQLITE_FULL does not say whether the cap or the disk was hit: the cap, unless the file
+    // system is nearly full too.
+    struct statvfs fs {};
+    const auto dir = options_.db_path.has_parent_path() ? options_.db_path.parent_path()
+                                                        : std::filesystem::path(".");
+    const bool disk_has_room =
+        ::statvfs(dir.c_str(), &fs) == 0 &&
+        static_cast<std::uint64_t>(fs.f_bavail) * fs.f_frsize > kDiskRoomBytes;
+    if (cap_pages_ > 0 && disk_has_room) {
+      return "the database is full: it reached its cap daemon.max_db_mb = " +
+             std::to_string(options_.max_db_bytes >> 20U);
+    }
+    return std::string("the disk is full (") + e.what() + ")";
+  }
+
+  /// Commits `batch` in one transaction; false (nothing of it stored, the error counted) if not.
+  bool commit_batch(const std::deque<Sample>& batch) {
     const Db& db = *writer_db_;
     try {
+      apply_limit(true);
       db.exec("BEGIN IMMEDIATE");
       for (const auto& s : batch) std::visit([this](const auto& v) { insert(v); }, s);
       db.exec("COMMIT");
@@ -384,28 +483,54 @@ class Storage::Impl {
       try {
         db.exec("ROLLBACK");
       } catch (const StorageError&) {
-        // the failed COMMIT may already have rolled back
+        // SQLite may already have rolled back (SQLITE_FULL does)
       }
       insert_robot_->reset();
       insert_tracker_->reset();
       insert_pose_->reset();
-      std::lock_guard lock(mutex_);
-      ++stats_.write_errors;
-      stats_.last_error = e.what();
-      if (options_.logger) {
-        options_.logger->error("storage: a batch of {} samples was lost: {}", batch.size(),
-                               e.what());
+      const std::string why = describe_failure(e);
+      std::uint64_t attempt = 0;
+      {
+        std::lock_guard lock(mutex_);
+        ++stats_.write_errors;
+        stats_.last_error = e.what();
+        stats_.state = e.full() ? "full" : "error";
+        fault_ = why;
+        attempt = ++failed_attempts_;
       }
-      return;
+      failing_.store(true, std::memory_order_release);
+      if (options_.logger && (attempt == 1 || attempt % 60 == 0)) {
+        options_.logger->error(
+            "storage: a batch of {} samples cannot be committed: {}; it is held and tried again "
+            "every {} ms (attempt {})",
+            batch.size(), why, options_.retry_interval.count(), attempt);
+      }
+      return false;
     }
     CommitInfo info;
+    std::uint64_t recovered_after = 0;
     {
       std::lock_guard lock(mutex_);
       ++stats_.committed_batches;
       stats_.committed_samples += batch.size();
+      in_flight_ = 0;
+      stats_.held = 0;
+      stats_.state = "ok";
       info = {stats_.committed_batches, batch.size(), stats_.committed_samples};
+      recovered_after = failed_attempts_;
+      failed_attempts_ = 0;
+      fault_.clear();
+    }
+    if (recovered_after > 0) {
+      failing_.store(false, std::memory_order_release);
+      if (options_.logger) {
+        options_.logger->warn(
+            "storage: writes succeed again after {} failed attempts; the held samples are stored",
+            recovered_after);
+      }
     }
     if (options_.on_commit) options_.on_commit(info);
+    return true;
   }
 
   void writer_loop() {
@@ -415,8 +540,11 @@ class Storage::Impl {
       bool stopping = false;
       {
         std::unique_lock lock(mutex_);
-        cv_.wait_for(lock, options_.batch_interval, [this] {
-          return stop_ || !tasks_.empty() || samples_.size() >= options_.max_batch;
+        // While batches fail, retry at the retry interval (a full queue does not make it sooner);
+        // a synchronous record is taken at once either way.
+        const bool failing = failing_.load(std::memory_order_relaxed);
+        cv_.wait_for(lock, failing ? options_.retry_interval : options_.batch_interval, [&] {
+          return stop_ || !tasks_.empty() || (!failing && samples_.size() >= options_.max_batch);
         });
         stopping = stop_;
         if (samples_.size() <= options_.max_batch) {
@@ -427,20 +555,51 @@ class Storage::Impl {
           samples_.erase(samples_.begin(), end);
         }
         taken_total_ += batch.size();
+        in_flight_ = batch.size();
         // A task runs after the samples queued before it (and only those: a busy producer cannot
-        // starve it).
-        while (!tasks_.empty() && tasks_.front().samples_before <= taken_total_) {
+        // starve it). While batches fail it runs at once: it must not wait for space.
+        const bool failing_now = failing_.load(std::memory_order_relaxed);
+        while (!tasks_.empty() && (failing_now || tasks_.front().samples_before <= taken_total_)) {
           tasks.push_back(std::move(tasks_.front()));
           tasks_.pop_front();
         }
       }
-      if (!batch.empty()) commit_batch(batch);
-      for (auto& t : tasks) t.run(*writer_db_);
+      if (!batch.empty() && !commit_batch(batch)) hold_or_drop(std::move(batch), stopping);
+      for (auto& t : tasks) {
+        try {
+          apply_limit(false);
+        } catch (const StorageError&) {
+          // the task itself reports the state of the database
+        }
+        t.run(*writer_db_);
+      }
       if (stopping) {
         std::lock_guard lock(mutex_);
         if (samples_.empty() && tasks_.empty()) break;
       }
     }
+  }
+
+  /// A batch that could not be committed goes back to the head of the queue; when the storage is
+  /// closing there is no later attempt: everything still queued is dropped and counted as lost.
+  void hold_or_drop(std::deque<Sample> batch, bool stopping) {
+    std::lock_guard lock(mutex_);
+    in_flight_ = 0;
+    if (stopping) {
+      const std::size_t n = batch.size() + samples_.size();
+      stats_.lost += n;
+      stats_.held = 0;
+      samples_.clear();
+      if (options_.logger) {
+        options_.logger->error("storage: closing with {} samples that could not be stored: {}", n,
+                               fault_);
+      }
+      return;
+    }
+    taken_total_ -= batch.size();
+    stats_.held = batch.size();
+    samples_.insert(samples_.begin(), std::make_move_iterator(batch.begin()),
+                    std::make_move_iterator(batch.end()));
   }
 
   StorageOptions options_;
@@ -460,8 +619,20 @@ class Storage::Impl {
   std::deque<Task> tasks_;
   std::uint64_t enqueued_total_ = 0;
   std::uint64_t taken_total_ = 0;
+  std::size_t in_flight_ = 0;  ///< samples the writer has taken and not yet committed or held
   StorageStats stats_;
   bool stop_ = false;
+  std::string fault_;                  ///< guarded by mutex_
+  std::uint64_t failed_attempts_ = 0;  ///< in a row; guarded by mutex_
+  std::atomic<bool> failing_{false};
+
+  // Writer thread only.
+  std::uint64_t default_max_pages_ = 0;
+  std::uint64_t current_max_pages_ = 0;
+  std::uint64_t cap_pages_ = 0;  ///< 0: no cap
+  std::uint64_t reserve_pages_ = 0;
+  std::uint64_t sim_full_pages_ = 0;
+  std::chrono::steady_clock::time_point sim_full_until_{};
 
   mutable std::mutex reader_mutex_;
   std::thread thread_;
@@ -764,5 +935,7 @@ std::vector<AttainedPose> Storage::attained_poses(std::int64_t run_id) const {
 }
 
 StorageStats Storage::stats() const { return impl_->stats(); }
+std::optional<std::string> Storage::fault() const { return impl_->fault(); }
+void Storage::simulate_full(std::chrono::milliseconds duration) { impl_->simulate_full(duration); }
 
 }  // namespace cellbench::daemon

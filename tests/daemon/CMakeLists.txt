@@ -42,7 +42,7 @@ cellbench_add_test(daemon_line_framer_test
 
 cellbench_add_test(daemon_run_manager_test
   SOURCES run_manager_test.cpp
-  LIBS cellbench::daemon)
+  LIBS cellbench::daemon SQLite::SQLite3)
 
 cellbench_add_test(daemon_cell_interlocks_test
   SOURCES cell_interlocks_test.cpp

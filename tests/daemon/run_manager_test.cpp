@@ -1,6 +1,7 @@
 #include "cellbench/daemon/run_manager.hpp"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -18,6 +19,7 @@ using cellbench::daemon::RunManager;
 using cellbench::daemon::RunState;
 using cellbench::daemon::RunTransition;
 using cellbench::daemon::Storage;
+using cellbench::daemon::StorageError;
 
 /// Records what the orchestrator seam is told.
 struct RecordingDriver final : RunDriver {
@@ -86,6 +88,38 @@ TEST_F(RunManagerTest, PersistsNotifiesAndDrivesAcceptedTransitionsOnly) {
   runs.interrupt("shutdown");
   EXPECT_FALSE(runs.current());
   EXPECT_EQ(storage_->get_run(next)->state, "interrupted");
+}
+
+TEST_F(RunManagerTest, APauseThatCannotBeStoredIsStillTakenAProgramEventIsNot) {
+  RunManager runs(*storage_, {});
+  RecordingDriver driver;
+  runs.set_driver(&driver);
+  const auto id = runs.begin_run("test.pose", "{}", std::nullopt);
+  ASSERT_TRUE(runs.apply(RunEvent::kConnected).accepted);
+  // Another connection holds the write lock: every write fails (after the 5 s busy timeout), as
+  // on a disk without any space left.
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open((dir_ / "db").c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+  EXPECT_THROW(runs.apply(RunEvent::kArrived), StorageError);
+  EXPECT_EQ(runs.current()->state, RunState::kMoving) << "a program event that is not stored";
+  const std::size_t driven = driver.seen.size();
+  const RunTransition t = runs.apply(RunEvent::kPause, "storage full");
+  EXPECT_TRUE(t.accepted);
+  EXPECT_EQ(runs.current()->state, RunState::kPaused) << "the pause must stop the run anyway";
+  EXPECT_NE(t.reason.find("storage full (not stored: "), std::string::npos) << t.reason;
+  ASSERT_EQ(driver.seen.size(), driven + 1);
+  EXPECT_EQ(driver.seen.back().second.to, RunState::kPaused);
+  ASSERT_EQ(sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(other);
+  // Stored again from here on; the pause is missing from the stored history.
+  ASSERT_TRUE(runs.apply(RunEvent::kAbort, "over").accepted);
+  const auto history = storage_->run_transitions(id);
+  ASSERT_FALSE(history.empty());
+  EXPECT_EQ(history.back().event, "abort");
+  EXPECT_EQ(history.back().from, "paused");
+  for (const auto& h : history) EXPECT_NE(h.event, "pause");
+  EXPECT_EQ(storage_->get_run(id)->state, "aborted");
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
+#include <functional>
 #include <future>
 #include <mutex>
 #include <sstream>
@@ -173,6 +174,91 @@ TEST_F(StorageTest, SynchronousWritesAreNotStarvedByAContinuousProducer) {
   EXPECT_EQ(s.list_runs(100, 0).size(), 3U);
   s.flush();
   EXPECT_GT(s.count_robot_samples(7), 0);
+}
+
+/// Polls `f` (10 ms) until true or `timeout`.
+bool eventually(const std::function<bool()>& f, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (f()) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return f();
+}
+
+TEST_F(StorageTest, ABatchThatCannotBeStoredIsHeldAndStoredWhenSpaceIsBack) {
+  auto o = options();
+  o.batch_interval = 20ms;
+  o.retry_interval = 50ms;
+  Storage s(o);
+  const auto run = s.create_run("test.pose", "{}", std::nullopt, "moving");
+  for (std::uint32_t i = 0; i < 100; ++i) ASSERT_TRUE(s.enqueue(robot(run, i)));
+  s.flush();
+  ASSERT_EQ(s.count_robot_samples(run), 100);
+  EXPECT_FALSE(s.fault());
+
+  s.simulate_full(60s);
+  for (std::uint32_t i = 100; i < 5100; ++i) ASSERT_TRUE(s.enqueue(robot(run, i)));
+  ASSERT_TRUE(eventually([&] { return s.fault().has_value(); }, 10s)) << "no fault reported";
+  EXPECT_NE(s.fault()->find("full"), std::string::npos) << *s.fault();
+  ASSERT_TRUE(eventually([&] { return s.stats().write_errors >= 2; }, 10s)) << "not retried";
+  auto st = s.stats();
+  EXPECT_EQ(st.state, "full");
+  EXPECT_GT(st.held, 0U);
+  EXPECT_EQ(st.queued, 5000U) << "nothing of the failed batches is dropped";
+  EXPECT_EQ(st.committed_samples, 100U);
+  EXPECT_EQ(s.count_robot_samples(run), 100) << "a failed batch leaves nothing behind";
+  // Run records are written meanwhile (a reserve beyond the limit), without waiting for space.
+  s.record_transition(run, "moving", "paused", "pause", "storage full", false);
+  EXPECT_EQ(s.get_run(run)->state, "paused");
+  s.flush();  // returns although the held samples are not stored
+
+  s.simulate_full(0ms);  // space is back
+  ASSERT_TRUE(eventually([&] { return !s.fault().has_value(); }, 10s)) << "no recovery";
+  s.flush();
+  st = s.stats();
+  EXPECT_EQ(st.state, "ok");
+  EXPECT_EQ(st.held, 0U);
+  EXPECT_EQ(st.lost, 0U);
+  EXPECT_EQ(st.committed_samples, 5100U);
+  const auto rows = s.robot_samples(run);
+  ASSERT_EQ(rows.size(), 5100U);
+  for (std::size_t i = 0; i < rows.size(); ++i) ASSERT_EQ(rows[i].ipoc, i) << "order at " << i;
+}
+
+TEST_F(StorageTest, TheDatabaseCapStopsSampleBatchesNotRunRecordsAndClosingCountsTheLoss) {
+  const auto cap = 512U * 1024U;
+  std::int64_t run = 0;
+  std::uint64_t committed = 0;
+  {
+    auto o = options();
+    o.batch_interval = 20ms;
+    o.retry_interval = 50ms;
+    o.max_batch = 500;
+    o.max_db_bytes = cap;
+    Storage s(o);
+    EXPECT_EQ(s.stats().max_db_bytes, cap);
+    run = s.create_run("test.pose", "{}", std::nullopt, "moving");
+    // ~150 bytes a row: 20 000 rows are several times the cap.
+    for (std::uint32_t i = 0; i < 20000; ++i) ASSERT_TRUE(s.enqueue(robot(run, i)));
+    ASSERT_TRUE(eventually([&] { return s.fault().has_value(); }, 20s)) << "the cap is not felt";
+    EXPECT_NE(s.fault()->find("max_db_mb"), std::string::npos) << *s.fault();
+    const auto st = s.stats();
+    EXPECT_EQ(st.state, "full");
+    committed = st.committed_samples;
+    EXPECT_GT(committed, 0U);
+    EXPECT_LT(committed, 20000U);
+    EXPECT_EQ(static_cast<std::uint64_t>(s.count_robot_samples(run)), committed);
+    s.record_transition(run, "moving", "aborted", "abort", "database full", true);
+    s.save_result(run, "summary", "{\"ended\":\"abort\"}");
+    EXPECT_LE(fs::file_size(dir_ / "cellbench.db"), cap + Storage::kControlReserveBytes);
+  }  // closes with samples held: counted as lost, and it does not hang
+  Storage reopened(options());
+  EXPECT_EQ(reopened.get_run(run)->state, "aborted");
+  EXPECT_EQ(reopened.results(run).size(), 1U);
+  const auto rows = reopened.robot_samples(run);
+  ASSERT_EQ(rows.size(), committed);
+  for (std::size_t i = 0; i < rows.size(); ++i) ASSERT_EQ(rows[i].ipoc, i) << "gap at " << i;
 }
 
 TEST_F(StorageTest, WalModeAndSchemaVersion) {

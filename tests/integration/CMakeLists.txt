@@ -16,3 +16,11 @@ cellbench_add_test(integration_cell_test
   LIBS cellbench::test_daemon)
 target_compile_definitions(integration_cell_test PRIVATE ${INTEGRATION_DEFS})
 add_dependencies(integration_cell_test cellbenchd)
+
+# Fault injection on the simulated cell: corrupted tracker replies, RSI stopped, EKI dropped
+# mid-move, the database full (docs/testing.md, "Fault-injection suite").
+cellbench_add_test(integration_fault_test
+  SOURCES fault_injection_test.cpp
+  LIBS cellbench::test_daemon)
+target_compile_definitions(integration_fault_test PRIVATE ${INTEGRATION_DEFS})
+add_dependencies(integration_fault_test cellbenchd)

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -495,8 +496,15 @@ class CellDevices::Impl {
       const double d = duration.value_or(1.0);
       robot_.pause_rsi(d);
       out["duration_s"] = d;
+    } else if (device == "storage") {
+      if (kind != "full") throw Params::invalid("the storage fault is full, not '" + kind + "'");
+      if (count) throw Params::invalid("a storage fault takes no count");
+      const double d = duration.value_or(2.0);
+      daemon_.storage().simulate_full(
+          std::chrono::milliseconds(static_cast<std::int64_t>(std::ceil(d * 1000.0))));
+      out["duration_s"] = d;
     } else {
-      throw Params::invalid("device must be tracker, eki or rsi, not '" + device + "'");
+      throw Params::invalid("device must be tracker, eki, rsi or storage, not '" + device + "'");
     }
     log_->warn("sim.fault: {} {}{}", device, kind,
                out.contains("duration_s") ? " for " + out["duration_s"].dump() + " s"
@@ -511,8 +519,8 @@ class CellDevices::Impl {
         "simulated cell ground truth, and the true flange/marker at host times {at_host_us?}");
     daemon_.methods().add(
         "sim.fault", [this](const json& params, daemon::RpcSession&) { return fault(params); },
-        "inject a fault {device: tracker|eki|rsi, kind: stall|crc|drop|stop, duration_s?, "
-        "count?}");
+        "inject a fault {device: tracker|eki|rsi|storage, kind: stall|crc|drop|stop|full, "
+        "duration_s?, count?}");
   }
 };
 

@@ -530,6 +530,8 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
       fail(std::string("calibration failed: ") + e.what());
     } catch (const iso::Iso9283Error& e) {
       fail(std::string("ISO 9283 program: ") + e.what());
+    } catch (const daemon::StorageError& e) {
+      fail(e.what());  // "storage: ..."
     } catch (const std::exception& e) {
       fail(std::string("internal error: ") + e.what());
     }
@@ -594,6 +596,12 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
 
   [[nodiscard]] bool links_up() const { return robot_.connected() && tracker_.connected(); }
 
+  /// Why the measured data cannot be stored (the database or the disk is full, ...), or "".
+  [[nodiscard]] std::string storage_problem() const {
+    const auto f = d_.storage().fault();
+    return f ? "storage: " + *f : std::string();
+  }
+
   [[nodiscard]] std::string link_problem() const {
     std::string s;
     if (!robot_.connected()) s += "robot: " + robot_.problem();
@@ -609,6 +617,9 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
     std::int64_t down_since = -1;
     for (;;) {
       check();
+      // Data that cannot be stored stops the run (it is held, not dropped): no grace period, and
+      // it resumes by itself once the held batch is committed.
+      if (std::string why = storage_problem(); !why.empty()) throw LinkLost{std::move(why), true};
       if (watch_links) {
         if (!links_up()) {
           const std::int64_t t = now_us();
@@ -667,7 +678,7 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
         if (!paused_) return;
         auto_resume = link_pause_ && o_.run.auto_resume;
       }
-      if (auto_resume && links_up() && motion_refused().empty()) {
+      if (auto_resume && links_up() && motion_refused().empty() && storage_problem().empty()) {
         const std::int64_t t = now_us();
         if (up_since < 0) up_since = t;
         if (t - up_since >= kLinkStableUs) {
@@ -903,7 +914,7 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
     }
     const auto lat = static_cast<std::int64_t>(latency() * 1e6);
     const auto states = robot_.history(t0 - lat, t1 - lat);
-    if (states.empty()) throw LinkLost{"no robot state in the measurement window", true};
+    if (states.empty()) throw LinkLost{"robot: no RSI state in the measurement window", true};
     daemon::StationaryMeasurement m;
     m.label = s.label;
     m.index = s.index;

@@ -37,6 +37,7 @@ struct DaemonConfig {
   int subscriber_queue_messages = 1024;  ///< per-client outgoing queue bound
   int sample_batch_interval_ms = 200;    ///< storage commit period (at most 200)
   int sample_queue_capacity = 65536;     ///< storage queue bound (samples)
+  int max_db_mb = 0;                     ///< cap on the database file (0: none)
 };
 
 /// RSI correction element the daemon sends in `<Sen>` (e.g. `<RKorr X=".." .../>`).

@@ -42,7 +42,9 @@ class RunManager {
                          std::optional<std::int64_t> config_id);
 
   /// Applies `event` to the active run. Rejected transitions change nothing and are returned with
-  /// their reason. Throws RunError if there is no active run.
+  /// their reason. Throws RunError if there is no active run, StorageError if the transition
+  /// cannot be stored (then it is not taken) — except a pause, abort or fail, which is taken
+  /// anyway with "(not stored: ...)" appended to its reason.
   RunTransition apply(RunEvent event, const std::string& note = {});
 
   /// The active run, or the last one until a new run begins (then in a terminal state).

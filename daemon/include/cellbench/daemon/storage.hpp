@@ -24,7 +24,13 @@ struct StorageOptions {
   std::chrono::milliseconds batch_interval{200};  ///< samples wait at most this long
   std::size_t queue_capacity = 65536;             ///< samples; beyond it they are refused
   std::size_t max_batch = 10000;                  ///< a full batch is committed at once
-  std::shared_ptr<spdlog::logger> logger;         ///< optional
+  /// Cap on the database file (0: none; `daemon.max_db_mb`): sample batches that would grow it
+  /// beyond fail like on a full disk. Run and calibration records may use a reserve beyond it
+  /// (kControlReserveBytes), so that a run stopped by the cap is recorded as stopped.
+  std::uint64_t max_db_bytes = 0;
+  /// A batch that cannot be committed is held and tried again this often.
+  std::chrono::milliseconds retry_interval{1000};
+  std::shared_ptr<spdlog::logger> logger;  ///< optional
   /// Called on the writer thread after each sample batch commit (tests, progress reporting).
   std::function<void(const CommitInfo&)> on_commit;
 };
@@ -36,8 +42,18 @@ struct StorageOptions {
 /// them (never blocks the caller). Run and calibration records are written synchronously through
 /// the same thread, after every sample queued before them. Reads use a second connection.
 /// Opening migrates the schema (PRAGMA user_version) and marks runs left active as `interrupted`.
+///
+/// A batch whose commit fails (disk full, the max_db_bytes cap, an I/O error) is not dropped: it
+/// stays at the head of the queue and is tried again every retry_interval; meanwhile fault()
+/// says why, stats() counts it (`write_errors`, `held`, state "full" or "error"), and new samples
+/// queue behind it up to queue_capacity (beyond: refused and counted as overflow). Synchronous
+/// writes are not held back by it (they run, and may throw StorageError themselves). What is still
+/// held when the storage closes is counted as `lost` and logged.
 class Storage {
  public:
+  /// Room the run and calibration records may take beyond max_db_bytes.
+  static constexpr std::uint64_t kControlReserveBytes = 1U << 20U;
+
   /// Opens (creating) the database; throws StorageError.
   explicit Storage(StorageOptions options);
   /// Commits what is queued, then joins the writer thread.
@@ -95,6 +111,12 @@ class Storage {
                              const std::function<void(const TrackerSample&)>& visit) const;
 
   [[nodiscard]] StorageStats stats() const;
+  /// Why sample batches cannot be committed at the moment (nullopt: they can). Cheap; any thread.
+  [[nodiscard]] std::optional<std::string> fault() const;
+  /// Fault injection (`sim.fault storage full`): for `duration` the database may not grow for
+  /// sample batches (as if the disk were full at its current size); then the limit is lifted and
+  /// the held batches are committed. Blocks until the writer thread has taken it.
+  void simulate_full(std::chrono::milliseconds duration);
 
  private:
   class Impl;

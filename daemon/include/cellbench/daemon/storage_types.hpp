@@ -86,12 +86,16 @@ struct ConfigSnapshotRecord {
 
 /// Counters of the writer; overflow = samples refused because the queue was full.
 struct StorageStats {
-  std::size_t queued = 0;
+  std::size_t queued = 0;  ///< waiting, including `held`
   std::uint64_t overflow = 0;
   std::uint64_t committed_batches = 0;
   std::uint64_t committed_samples = 0;
-  std::uint64_t write_errors = 0;
+  std::uint64_t write_errors = 0;  ///< failed sample batch commits (each retry counts)
   std::string last_error;
+  std::string state = "ok";        ///< "ok"; "full" (no space, or the cap) or "error" while failing
+  std::size_t held = 0;            ///< samples of a failed batch, waiting to be tried again
+  std::uint64_t lost = 0;          ///< samples dropped because they could not be stored at close
+  std::uint64_t max_db_bytes = 0;  ///< the cap (0: none)
 };
 
 /// Passed to StorageOptions::on_commit after each sample batch is durable.
