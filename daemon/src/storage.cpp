@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 #include <sqlite3.h>
+#include <sys/resource.h>
 #include <sys/statvfs.h>
 
 #include <algorithm>
@@ -77,13 +78,49 @@ std::int64_t wall_us() {
       .count();
 }
 
-/// A StorageError for result code `rc` of `db`; full() for lack of space (SQLITE_FULL, or an I/O
-/// error whose errno says so: a full disk, a quota, RLIMIT_FSIZE).
+/// Free space above which a full database is blamed on daemon.max_db_mb, not on the disk.
+constexpr std::uint64_t kDiskRoomBytes = 64ULL << 20U;
+/// A database file this close to RLIMIT_FSIZE is taken to have hit it.
+constexpr std::uint64_t kFileLimitMarginBytes = 4ULL << 20U;
+
+std::uint64_t size_or_0(const std::filesystem::path& p) {
+  std::error_code ec;
+  const auto n = std::filesystem::file_size(p, ec);
+  return ec ? 0 : static_cast<std::uint64_t>(n);
+}
+
+/// The file size limit (RLIMIT_FSIZE) when the database or its WAL is at it, else 0.
+std::uint64_t file_limit_reached(const std::filesystem::path& db_path) {
+  rlimit lim{};
+  if (::getrlimit(RLIMIT_FSIZE, &lim) != 0 || lim.rlim_cur == RLIM_INFINITY) return 0;
+  const auto limit = static_cast<std::uint64_t>(lim.rlim_cur);
+  const std::uint64_t largest =
+      std::max(size_or_0(db_path), size_or_0(std::filesystem::path(db_path.string() + "-wal")));
+  return largest + kFileLimitMarginBytes >= limit ? limit : 0;
+}
+
+/// Little free space on the file system of `db_path`.
+bool disk_nearly_full(const std::filesystem::path& db_path) {
+  struct statvfs fs {};
+  const auto dir = db_path.has_parent_path() ? db_path.parent_path() : std::filesystem::path(".");
+  return ::statvfs(dir.c_str(), &fs) == 0 &&
+         static_cast<std::uint64_t>(fs.f_bavail) * fs.f_frsize <= kDiskRoomBytes;
+}
+
+/// A StorageError for result code `rc` of `db`; full() for lack of space: SQLITE_FULL, or an I/O
+/// error with the errno of a full disk, a quota or RLIMIT_FSIZE, or (SQLite does not always keep
+/// the errno) with the file system nearly full or a database file at RLIMIT_FSIZE.
 StorageError sqlite_error(sqlite3* db, int rc, const std::string& what) {
   const int primary = rc & 0xff;
   const int err = db != nullptr ? sqlite3_system_errno(db) : 0;
-  const bool full = primary == SQLITE_FULL ||
-                    (primary == SQLITE_IOERR && (err == ENOSPC || err == EDQUOT || err == EFBIG));
+  bool full = primary == SQLITE_FULL ||
+              (primary == SQLITE_IOERR && (err == ENOSPC || err == EDQUOT || err == EFBIG));
+  if (!full && primary == SQLITE_IOERR && db != nullptr) {
+    const char* file = sqlite3_db_filename(db, "main");
+    if (file != nullptr && file[0] != 0) {
+      full = disk_nearly_full(file) || file_limit_reached(file) > 0;
+    }
+  }
   return StorageError("storage: " + what, full);
 }
 
@@ -226,9 +263,6 @@ RunRecord read_run(Stmt& s) {
 }
 
 using Sample = std::variant<RobotSample, TrackerSample, AttainedPose>;
-
-/// Free space above which a full database is blamed on daemon.max_db_mb, not on the disk.
-constexpr std::uint64_t kDiskRoomBytes = 64ULL << 20U;
 
 }  // namespace
 
@@ -456,15 +490,13 @@ class Storage::Impl {
   std::string describe_failure(const StorageError& e) const {
     if (!e.full()) return std::string("cannot write the database: ") + e.what();
     if (sim_full_active()) return "the disk is full (simulated: sim.fault storage full)";
+    if (const std::uint64_t limit = file_limit_reached(options_.db_path); limit > 0) {
+      return "a database file reached the file size limit (RLIMIT_FSIZE " + std::to_string(limit) +
+             " bytes): " + e.what();
+    }
     // SQLITE_FULL does not say whether the cap or the disk was hit: the cap, unless the file
     // system is nearly full too.
-    struct statvfs fs {};
-    const auto dir = options_.db_path.has_parent_path() ? options_.db_path.parent_path()
-                                                        : std::filesystem::path(".");
-    const bool disk_has_room =
-        ::statvfs(dir.c_str(), &fs) == 0 &&
-        static_cast<std::uint64_t>(fs.f_bavail) * fs.f_frsize > kDiskRoomBytes;
-    if (cap_pages_ > 0 && disk_has_room) {
+    if (cap_pages_ > 0 && !disk_nearly_full(options_.db_path)) {
       return "the database is full: it reached its cap daemon.max_db_mb = " +
              std::to_string(options_.max_db_bytes >> 20U);
     }

@@ -6,9 +6,11 @@
 // the fault, every attained pose is there at the end, and after a restart at least what was
 // committed. docs/testing.md, "Fault-injection suite", lists these with the other fault tests.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <cctype>
 #include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <string>
@@ -384,6 +386,64 @@ TEST_F(FaultInjection, DiskFullMidRunPausesHoldsTheDataAndResumesWhenSpaceIsBack
   const json run = again->result("runs.get", {{"id", id}});
   EXPECT_EQ(run["state"], "done");
   EXPECT_EQ(run["samples"]["attained_poses"], 5 * kCycles);
+  expect_kept_after_restart(end, Stored::read(*again, id), "after kill -9 and restart");
+}
+
+/// The size of `p` (0 if it does not exist).
+std::uint64_t file_size_or_0(const std::filesystem::path& p) {
+  std::error_code ec;
+  const auto n = std::filesystem::file_size(p, ec);
+  return ec ? 0 : static_cast<std::uint64_t>(n);
+}
+
+TEST_F(FaultInjection, AFileSizeLimitIsADiskFullAndTheRunResumesWhenItIsLifted) {
+  constexpr int kCycles = 2;
+  std::int64_t id = 0;
+  auto rpc = start_pose_test(fault_config(5.0), kCycles, id);
+  ASSERT_GT(id, 0);
+  ASSERT_NO_FATAL_FAILURE(wait_first_pose_stored(*rpc, id));
+  const Stored before = Stored::read(*rpc, id);
+  // The file system refuses to grow the daemon's files (RLIMIT_FSIZE set on the running daemon:
+  // EFBIG, SIGXFSZ ignored): a little room beyond the largest of the database, its WAL and the log.
+  const auto pid = static_cast<pid_t>(rpc->result("status")["pid"].get<std::int64_t>());
+  const std::filesystem::path db = std::filesystem::path(h_->daemon.state_dir()) / "cellbench.db";
+  const std::uint64_t largest = std::max({file_size_or_0(db), file_size_or_0(db.string() + "-wal"),
+                                          file_size_or_0(h_->daemon.log_path())});
+  rlimit old{};
+  ASSERT_EQ(::prlimit(pid, RLIMIT_FSIZE, nullptr, &old), 0);
+  const rlimit tight{static_cast<rlim_t>(largest + 64 * 1024), old.rlim_max};
+  ASSERT_EQ(::prlimit(pid, RLIMIT_FSIZE, &tight, nullptr), 0);
+
+  const auto paused = wait_state(
+      *rpc, id,
+      [](const json& p) {
+        return p.value("to", "") == "paused" && contains(p.value("reason", ""), "storage");
+      },
+      60s);
+  const json storage = rpc->result("status")["storage"];
+  ASSERT_EQ(::prlimit(pid, RLIMIT_FSIZE, &old, nullptr), 0);  // space is back
+  ASSERT_TRUE(paused) << "a file that cannot grow did not pause the run: " << storage.dump();
+  EXPECT_TRUE(contains(paused->message["params"].value("reason", ""), "file size limit"))
+      << paused->message.dump();
+  EXPECT_EQ(storage["state"], "full") << storage.dump();
+  EXPECT_GT(storage["held"].get<std::int64_t>(), 0) << storage.dump();
+  expect_kept(before, Stored::read(*rpc, id), "while the files cannot grow");
+
+  const auto resumed = wait_state(
+      *rpc, id, [](const json& p) { return p.value("from", "") == "paused"; }, 120s);
+  ASSERT_TRUE(resumed) << "the run did not resume when the limit was lifted: "
+                       << rpc->result("status")["storage"].dump();
+  const Stored end = expect_complete(*rpc, id, kCycles);
+  expect_kept(before, end, "at the end");
+  const json st = rpc->result("status")["storage"];
+  EXPECT_EQ(st["state"], "ok") << st.dump();
+  EXPECT_EQ(st["lost"], 0) << st.dump();
+  EXPECT_EQ(st["overflow"], 0) << st.dump();
+
+  h_->daemon.kill9();
+  rpc.reset();
+  auto again = h_->daemon.start_and_connect();
+  EXPECT_EQ(again->result("runs.get", {{"id", id}})["state"], "done");
   expect_kept_after_restart(end, Stored::read(*again, id), "after kill -9 and restart");
 }
 
