@@ -21,7 +21,15 @@ std::string lower(std::string s) {
 class LinkLoss : public ::testing::Test {
  protected:
   void TearDown() override { print_log_on_failure(h_.daemon); }
-  Harness h_{sim_config(cell_patch(10.0, false)), "linkloss"};
+  // Without the PLC: a PLC poll timing out on a loaded machine opens the interlocks, a pause only
+  // an operator resumes (the Interlocks test covers those).
+  static json config() {
+    json patch = cell_patch(10.0, false);
+    patch["plc"] = nullptr;
+    patch["sim"]["plc"] = json{{"enabled", false}};
+    return sim_config(patch);
+  }
+  Harness h_{config(), "linkloss"};
 };
 
 TEST_F(LinkLoss, TrackerStallAndEkiDropPauseAndTheRunCompletes) {
