@@ -2,7 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,17 +22,25 @@ ChildProcess::ChildProcess(std::vector<std::string> argv, std::string log_path) 
   for (auto& a : argv) args.push_back(a.data());
   args.push_back(nullptr);
   const std::string out = log_path.empty() ? "/dev/null" : log_path;
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  const int rc = posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    pid_ = -1;
-    throw std::system_error(rc, std::generic_category(), "posix_spawn " + argv[0]);
+  // fork + exec rather than posix_spawn: the child asks for SIGKILL when the test process dies
+  // (PR_SET_PDEATHSIG), so a crashed or killed test never leaves a daemon running. Only
+  // async-signal-safe calls between fork and exec.
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::system_error(errno, std::generic_category(), "fork " + argv[0]);
+  if (pid == 0) {
+    if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(127);
+    const int in = ::open("/dev/null", O_RDONLY);
+    const int log = ::open(out.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (in < 0 || log < 0 || ::dup2(in, 0) < 0 || ::dup2(log, 1) < 0 || ::dup2(log, 2) < 0) {
+      ::_exit(127);
+    }
+    if (in > 2) ::close(in);
+    if (log > 2) ::close(log);
+    ::execve(args[0], args.data(), environ);
+    ::_exit(127);
   }
+  pid_ = pid;
 }
 
 ChildProcess::~ChildProcess() {
