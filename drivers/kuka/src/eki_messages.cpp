@@ -8,7 +8,9 @@ namespace cellbench::kuka {
 namespace {
 
 std::string num(double v, int decimals = 4) {
-  char buf[64];
+  // Fixed notation (KRL reads no exponents): up to 309 integer digits for DBL_MAX, so 64 bytes were
+  // too few for |v| >= 1e59 and the attribute came out empty (found by tests/fuzz/fuzz_eki_stream).
+  char buf[400];
   if (v == 0.0) v = 0.0;
   const auto [p, ec] = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
   return std::string(buf, ec == std::errc() ? static_cast<std::size_t>(p - buf) : 0);

@@ -60,7 +60,8 @@ bool iequals(std::string_view a, std::string_view b) {
 template <std::size_t N>
 bool copy_bounded(std::array<char, N>& dst, std::string_view src) {
   const std::size_t n = src.size() < N - 1 ? src.size() : N - 1;
-  std::memcpy(dst.data(), src.data(), n);
+  // An empty view may have a null data(); memcpy from null is undefined even for 0 bytes.
+  if (n > 0) std::memcpy(dst.data(), src.data(), n);
   dst[n] = '\0';
   return n == src.size();
 }

@@ -67,6 +67,11 @@ std::optional<std::string> XmlRecordSplitter::next() {
       }
     }
     if (end == std::string::npos) break;
+    if (end > max_record_) {
+      // Too long even though complete: the same as when it arrives in pieces (below).
+      overflow_ = true;
+      return std::nullopt;
+    }
     std::string record = buf_.substr(0, end);
     buf_.erase(0, end);
     return record;

@@ -93,7 +93,13 @@ BxReplyParser::BxReplyParser(std::uint16_t options) : options_(options) {
 }
 
 ReplyParseResult BxReplyParser::parse(std::string_view frame, TrackingReply& out) const {
-  if (!frame.empty() && frame[0] != '\xC4') return AsciiReply::check(frame).result;
+  if (!frame.empty() && frame[0] != '\xC4') {
+    // An ASCII frame is an answer to BX only as ERRORxx / WARNING; anything else (a late OKAY, a
+    // CRC-valid garbage line) carries no reply, and kOk would hand the caller a stale `out`.
+    const ReplyParseResult r = AsciiReply::check(frame).result;
+    if (r.ok()) return {ReplyKind::kMalformed, 0, 0, "ASCII reply where a BX reply was expected"};
+    return r;
+  }
   const auto* data = reinterpret_cast<const unsigned char*>(frame.data());
   if (frame.size() < kOverhead + 1) return {ReplyKind::kMalformed, 0, 0, "BX reply too short"};
   if (data[1] != 0xA5) return {ReplyKind::kMalformed, 0, 1, "BX start sequence is not C4 A5"};

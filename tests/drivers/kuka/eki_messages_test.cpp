@@ -51,6 +51,30 @@ TEST(EkiMessages, StateRoundTripAndEscaping) {
   EXPECT_EQ(alt->event, EkiEvent::kReached);
 }
 
+// Found by tests/fuzz/fuzz_eki_stream: a state with A5="-2777...7100" (a 129-digit number, which
+// parse_state accepts) was written back with A5="" because the number did not fit write_state's
+// buffer, so the record no longer parsed. Fixed notation now fits any double.
+TEST(EkiMessages, HugeValuesSurviveTheRoundTrip) {
+  const std::string a5 = "-2" + std::string(125, '7') + "100";
+  std::string err;
+  const auto m =
+      parse_state("<CbState Id=\"1\" Event=\"accepted\" Text=\"\" A5=\"" + a5 + "\"/>", &err);
+  ASSERT_TRUE(m) << err;
+  for (const double v : {m->axes[4], std::numeric_limits<double>::max(),
+                         -std::numeric_limits<double>::max(), 1e59, -1e300}) {
+    EkiStateMessage s;
+    s.pose.z_mm = v;
+    s.axes[4] = v;
+    const auto back = parse_state(write_state(s), &err);
+    ASSERT_TRUE(back) << err << ": " << write_state(s);
+    EXPECT_EQ(back->pose.z_mm, v);
+    EXPECT_EQ(back->axes[4], v);
+    MoveCommand c;
+    c.target.x_mm = v;
+    EXPECT_EQ(write_move(1, c).find("X=\"\""), std::string::npos);
+  }
+}
+
 TEST(EkiMessages, BadStatesAreRejectedWithAReason) {
   std::string err;
   EXPECT_FALSE(parse_state("<CbState Event=\"reached\"/>", &err));
@@ -90,6 +114,24 @@ TEST(XmlRecordSplitter, OverflowAndGarbage) {
   g.append("hello <CbStop Id=\"1\"/>");
   EXPECT_FALSE(g.next());
   EXPECT_TRUE(g.overflowed());
+}
+
+// Found by tests/fuzz/fuzz_eki_stream: a record longer than max_record was refused when it came
+// in pieces but delivered when one read carried all of it.
+TEST(XmlRecordSplitter, LimitHoldsForACompleteRecordInOneRead) {
+  const std::string record =
+      "<CbState Id=\"1\" Event=\"accepted\" Text=\"" + std::string(60, 'x') + "\"/>";
+  XmlRecordSplitter whole(64);
+  whole.append(record);
+  EXPECT_FALSE(whole.next());
+  EXPECT_TRUE(whole.overflowed());
+  XmlRecordSplitter pieces(64);
+  for (char c : record) pieces.append(std::string(1, c));
+  EXPECT_FALSE(pieces.next());
+  EXPECT_TRUE(pieces.overflowed());
+  XmlRecordSplitter fits(record.size());
+  fits.append(record);
+  EXPECT_EQ(fits.next(), record);
 }
 
 TEST(EkiClientLimits, EachViolationNamesTheLimit) {

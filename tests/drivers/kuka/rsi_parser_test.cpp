@@ -162,6 +162,24 @@ TEST(RsiParser, AnyOrderAndWhitespaceAndDeclaration) {
   expect_same(s, ref);
 }
 
+// Found by tests/fuzz/fuzz_rsi_parser on its first seed (the real capture): an extra without an
+// attribute (<DiL>0</DiL>) copied its empty attribute name with memcpy from a null pointer, which
+// is undefined even for 0 bytes (clang's UBSan reports it; the fuzz build runs this input).
+TEST(RsiParser, TextExtrasHaveAnEmptyAttributeName) {
+  RsiState s;
+  ASSERT_EQ(RsiParser::parse("<Rob Type=\"KUKA\"><DiL>0</DiL><IPOC>1</IPOC></Rob>", s),
+            RsiParseStatus::kOk);
+  ASSERT_EQ(s.extra_count, 1U);
+  EXPECT_EQ(s.extras[0].element_name(), "DiL");
+  EXPECT_EQ(s.extras[0].attribute_name(), "");
+  EXPECT_EQ(s.extras[0].value_text(), "0");
+  EXPECT_FALSE(s.extras[0].truncated);
+  ASSERT_EQ(RsiParser::parse("<Rob Type=\"KUKA\"><Foo a=\"\"/><IPOC>1</IPOC></Rob>", s),
+            RsiParseStatus::kOk);
+  ASSERT_EQ(s.extra_count, 1U);
+  EXPECT_EQ(s.extras[0].value_text(), "");
+}
+
 TEST(RsiParser, LargeIpocFitsUint64) {
   RsiState s;
   ASSERT_EQ(parse("<Rob Type=\"KUKA\"><IPOC>18446744073709551615</IPOC></Rob>", s),

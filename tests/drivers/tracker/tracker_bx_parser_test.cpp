@@ -175,4 +175,18 @@ TEST(TrackerBxParser, AsciiErrorReplyToBx) {
   EXPECT_EQ(res.error_code, 0x01);
 }
 
+// Found by tests/fuzz/fuzz_bx_reply: a CRC-valid ASCII frame that is not ERROR/WARNING (here a NUL
+// before "ERROR01", which leaves the CRC unchanged) parsed as kOk without touching the reply, so
+// NdiSession would have counted the previous poll's reply again.
+TEST(TrackerBxParser, AsciiDataReplyIsNotATrackingReply) {
+  TrackingReply r;
+  r.tools.resize(3);
+  const std::string fuzz_input("\0ERROR016BC2\r", 13);
+  for (const std::string& frame : {fuzz_input, cellbench::tracker::format_ndi_reply("OKAY")}) {
+    const auto res = BxReplyParser().parse(frame, r);
+    EXPECT_EQ(res.kind, ReplyKind::kMalformed) << res.what;
+  }
+  EXPECT_EQ(cellbench::tracker::format_ndi_reply(std::string("\0ERROR01", 8)), fuzz_input);
+}
+
 }  // namespace
