@@ -731,7 +731,20 @@ class DuplicateKeyFinder {
  public:
   explicit DuplicateKeyFinder(Issues& issues) : issues_(issues) {}
 
-  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+  /// Deepest nesting of arrays/objects accepted (the document object is level 1). Printing a
+  /// value (error messages, effective_json) recurses once per level.
+  static constexpr int kMaxDepth = 64;
+
+  bool operator()(int depth, json::parse_event_t event, json& parsed) {
+    if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
+        depth >= kMaxDepth) {
+      // Left out of the DOM; the parser reports no events for its contents or its end, so
+      // frames_ stays balanced.
+      if (!too_deep_)
+        issues_.add(path(), "nested deeper than " + std::to_string(kMaxDepth) + " levels");
+      too_deep_ = true;
+      return false;
+    }
     switch (event) {
       case json::parse_event_t::object_start:
         frames_.push_back({false, 0, {}, {}});
@@ -781,6 +794,7 @@ class DuplicateKeyFinder {
   }
   Issues& issues_;
   std::vector<Frame> frames_;
+  bool too_deep_ = false;
 };
 
 std::pair<std::size_t, std::size_t> line_col(std::string_view text, std::size_t byte) {
@@ -827,6 +841,12 @@ Config parse_config(std::string_view json_text, const std::string& source_name,
     if (pos != std::string::npos) what = what.substr(pos + 2);
     throw ConfigError(source_name, {{"", "invalid JSON at line " + std::to_string(line) +
                                              ", column " + std::to_string(col) + ": " + what}});
+  } catch (const json::exception& e) {
+    // out_of_range for a number too large for a double (e.g. 1e999): no position is reported.
+    std::string what = e.what();
+    const auto pos = what.find("] ");
+    if (pos != std::string::npos) what = what.substr(pos + 2);
+    throw ConfigError(source_name, {{"", "invalid JSON: " + what}});
   }
   if (!issues.list.empty()) throw ConfigError(source_name, std::move(issues.list));
 

@@ -89,10 +89,26 @@ std::optional<std::string> JsonRpcDispatcher::handle_line(std::string_view line,
       return error_line(rpc_code::kParseError,
                         "Parse error: NUL byte at offset " + std::to_string(nul));
     }
+    bool too_deep = false;
     try {
-      req = json::parse(line.begin(), line.end());
+      // Containers below kMaxDepth are dropped as they are parsed (the parse itself does not
+      // recurse), so a syntax error further on is still reported as one.
+      req = json::parse(line.begin(), line.end(),
+                        [&too_deep](int depth, json::parse_event_t event, const json&) {
+                          if ((event == json::parse_event_t::object_start ||
+                               event == json::parse_event_t::array_start) &&
+                              depth >= kMaxDepth) {
+                            too_deep = true;
+                            return false;
+                          }
+                          return true;
+                        });
     } catch (const json::exception& e) {  // parse_error, or out_of_range for a number overflow
       return error_line(rpc_code::kParseError, std::string("Parse error: ") + e.what());
+    }
+    if (too_deep) {
+      return error_line(rpc_code::kParseError,
+                        "Parse error: nested deeper than " + std::to_string(kMaxDepth) + " levels");
     }
     if (req.is_array()) {
       if (req.empty()) return error_line(rpc_code::kInvalidRequest, "Invalid Request: empty batch");

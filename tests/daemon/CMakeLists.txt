@@ -40,6 +40,10 @@ cellbench_add_test(daemon_line_framer_test
   SOURCES line_framer_test.cpp
   LIBS cellbench::daemon)
 
+cellbench_add_test(daemon_json_rpc_dispatcher_test
+  SOURCES json_rpc_dispatcher_test.cpp
+  LIBS cellbench::daemon nlohmann_json::nlohmann_json)
+
 cellbench_add_test(daemon_run_manager_test
   SOURCES run_manager_test.cpp
   LIBS cellbench::daemon)

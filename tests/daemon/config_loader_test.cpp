@@ -118,6 +118,46 @@ TEST(ConfigLoader, InvalidJsonNamesLineAndColumn) {
       << issues[0].message;
 }
 
+// Found by tests/fuzz/fuzz_config: a number too large for a double made nlohmann::json throw
+// out_of_range (not parse_error), which escaped parse_config instead of becoming a ConfigError.
+TEST(ConfigLoader, NumberOverflowIsAConfigError) {
+  std::string text = read_text(fs::path(CELLBENCH_CONFIG_DIR) / "sim.json");
+  const auto at = text.find('{');
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 1, "\"x\": 9001e999,");
+  const auto issues = issues_of_text(text);
+  ASSERT_EQ(issues.size(), 1U);
+  EXPECT_NE(issues[0].message.find("invalid JSON: number overflow parsing '9001e999'"),
+            std::string::npos)
+      << issues[0].message;
+  EXPECT_EQ(issues_of_text("[1e400]").size(), 1U);
+}
+
+// Found while writing tests/fuzz/fuzz_config and reproduced with it: printing a deeply nested
+// value (the "expected an object, got ..." message, or effective_json when the value sits under the
+// free-text "comment") recursed once per level and overflowed the stack.
+TEST(ConfigLoader, DeepNestingIsAConfigError) {
+  const std::string deep = std::string(200000, '[') + std::string(200000, ']');
+  auto doc = sim_doc();
+  doc["comment"] = "placeholder";
+  std::string text = doc.dump();
+  text.replace(text.find("\"placeholder\""), 13, deep);
+  for (const std::string& t : {text, "{\"daemon\": " + deep + "}"}) {
+    const auto issues = issues_of_text(t);
+    ASSERT_EQ(issues.size(), 1U) << dump(issues);
+    EXPECT_NE(issues[0].message.find("nested deeper than 64 levels"), std::string::npos)
+        << issues[0].message;
+  }
+  // 64 levels (the document is level 1) are fine under "comment".
+  doc["comment"] = json::array();
+  json* inner = &doc["comment"];
+  for (int level = 3; level <= 64; ++level) {
+    inner->push_back(json::array());
+    inner = &(*inner)[0];
+  }
+  EXPECT_NO_THROW(parse(doc));
+}
+
 TEST(ConfigLoader, DuplicateKeysAreRejectedWithTheirPath) {
   const std::string text = sim_doc().dump();
   // Insert a second "port" into robot.rsi and a duplicate inside tracker.tools[1].
