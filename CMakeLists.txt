@@ -11,6 +11,7 @@ option(CELLBENCH_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(CELLBENCH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CELLBENCH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CELLBENCH_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(CELLBENCH_FUZZ "Build only the libFuzzer targets of tests/fuzz (clang; the fuzz preset)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
@@ -26,6 +27,12 @@ include(cmake/CellbenchOptions.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
+
+# The fuzz preset builds the parser sources the fuzz targets need and the targets, nothing else.
+if(CELLBENCH_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(calib)
 add_subdirectory(iso9283)

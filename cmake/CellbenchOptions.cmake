@@ -15,6 +15,16 @@ if(CELLBENCH_SANITIZE)
   target_link_options(cellbench_options INTERFACE -fsanitize=address,undefined)
 endif()
 
+# libFuzzer build (clang only): the code under test gets coverage instrumentation and ASan+UBSan;
+# the fuzz targets link the fuzzer runtime themselves (tests/fuzz/CMakeLists.txt).
+if(CELLBENCH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CELLBENCH_FUZZ needs clang (cmake --preset fuzz)")
+  endif()
+  target_compile_options(cellbench_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                     -fno-omit-frame-pointer -fno-sanitize-recover=all)
+endif()
+
 # Adds a static library for one top-level folder with the alias cellbench::<name>.
 # Public headers live in <folder>/include/cellbench/<name>/.
 function(cellbench_add_library name)

@@ -12,7 +12,7 @@ endfunction()
 add_subdirectory(support)
 # Test folders mirror the source layout; each issue adds its folder with its own CMakeLists.txt.
 foreach(dir calib iso9283 drivers/kuka drivers/tracker drivers/modbus drivers/sim daemon cell cli
-            orchestrator packaging integration)
+            orchestrator packaging integration fuzz)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
