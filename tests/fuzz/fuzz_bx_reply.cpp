@@ -24,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   const BxReplyParser parser(options);
   TrackingReply reply;
-  const auto res = parser.parse(frame, reply);
+  const cellbench::fuzz::ExactCopy exact(frame);
+  const auto res = parser.parse(exact.view(), reply);
   if (res.kind == ReplyKind::kMalformed || res.kind == ReplyKind::kBadCrc) {
     FUZZ_CHECK(res.offset <= frame.size());
     FUZZ_CHECK(res.what != nullptr && res.what[0] != '\0');
@@ -43,7 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FUZZ_CHECK(cellbench::fuzz::same_reply(reply, again));
   FUZZ_CHECK(cellbench::fuzz::write_bx(again, options) == written);
 
-  const auto res3 = parser.parse(frame, again);
+  const auto res3 = parser.parse(exact.view(), again);
   FUZZ_CHECK(res3.ok());
   FUZZ_CHECK(cellbench::fuzz::same_reply(reply, again));
   return 0;

@@ -83,8 +83,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const cellbench::tracker::BxReplyParser bx(0x1001);
   cellbench::tracker::TrackingReply reply;
   for (const auto& [kind, bytes] : whole.frames) {
-    const auto r =
-        kind == ReplyFrame::Kind::kAscii ? tx.parse(bytes, reply) : bx.parse(bytes, reply);
+    const cellbench::fuzz::ExactCopy exact(bytes);  // the framer's buffer has slack
+    const auto r = kind == ReplyFrame::Kind::kAscii ? tx.parse(exact.view(), reply)
+                                                    : bx.parse(exact.view(), reply);
     FUZZ_CHECK(r.offset <= bytes.size());
   }
   return 0;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string_view>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
@@ -40,6 +41,21 @@ class ByteReader {
   const std::uint8_t* data_;
   std::size_t size_;
   std::size_t pos_ = 0;
+};
+
+/// A heap copy of exactly `s.size()` bytes: ASan reports a read one past its end, which it cannot
+/// for a std::string (its capacity may be larger than its size).
+class ExactCopy {
+ public:
+  explicit ExactCopy(std::string_view s)
+      : p_(new char[s.size() + (s.empty() ? 1 : 0)]), n_(s.size()) {
+    if (n_ > 0) std::memcpy(p_.get(), s.data(), n_);
+  }
+  [[nodiscard]] std::string_view view() const { return {p_.get(), n_}; }
+
+ private:
+  std::unique_ptr<char[]> p_;
+  std::size_t n_;
 };
 
 /// Splits `s` into chunks whose sizes come from `seed` (1..64 bytes each, deterministic), the way

@@ -24,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   const TxReplyParser parser(options);
   TrackingReply reply;
-  const auto res = parser.parse(frame, reply);
+  const cellbench::fuzz::ExactCopy exact(frame);
+  const auto res = parser.parse(exact.view(), reply);
   if (res.kind == ReplyKind::kMalformed || res.kind == ReplyKind::kBadCrc) {
     FUZZ_CHECK(res.offset <= frame.size());
     FUZZ_CHECK(res.what != nullptr && res.what[0] != '\0');
@@ -45,7 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FUZZ_CHECK(cellbench::fuzz::write_tx(again, options) == written);
 
   // The parser reuses the reply's vectors: parsing into a used reply gives the same result.
-  const auto res3 = parser.parse(frame, again);
+  const auto res3 = parser.parse(exact.view(), again);
   FUZZ_CHECK(res3.ok());
   FUZZ_CHECK(cellbench::fuzz::same_reply(reply, again));
   return 0;
