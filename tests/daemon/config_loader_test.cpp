@@ -121,10 +121,8 @@ TEST(ConfigLoader, TimeScaleOverride) {
                cellbench::daemon::ConfigError);
   EXPECT_THROW(cellbench::daemon::apply_overrides(c, {std::nullopt, std::nullopt, 101.0}),
                cellbench::daemon::ConfigError);
-  json hw = sim_doc();
-  hw["sim"]["krc"]["enabled"] = false;
-  hw["sim"]["tracker"]["enabled"] = false;
-  Config h = parse(hw);
+  Config h =
+      cellbench::daemon::load_config_file(fs::path(CELLBENCH_CONFIG_DIR) / "cell.example.json");
   try {
     cellbench::daemon::apply_overrides(h, {std::nullopt, std::nullopt, 4.0});
     ADD_FAILURE() << "a time scale without a simulated device was accepted";
