@@ -16,6 +16,7 @@ if(TARGET cellbench::test_daemon)
                                CELLBENCH_SIM_JSON="${PROJECT_SOURCE_DIR}/config/sim.json")
     add_dependencies(bench_${harness} cellbenchd)
   endforeach()
+  target_include_directories(bench_cell_load PRIVATE ${PROJECT_SOURCE_DIR}/bench/support)
   target_link_libraries(bench_cell_load PRIVATE cellbench::cell cellbench::sim_cell
                                                 cellbench::sim_krc cellbench::sim_tracker)
 endif()

@@ -46,6 +46,7 @@
 #include <thread>
 #include <vector>
 
+#include "c_rsi_responder.hpp"
 #include "cellbench/cell/sim_cell_host.hpp"
 #include "cellbench/daemon/config_loader.hpp"
 #include "cellbench/sim_cell/krc_truth_adapter.hpp"
@@ -63,58 +64,16 @@ using nlohmann::json;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-/// The reference: what a plain C program would do (as in bench/drivers/rsi_latency_bench.cpp).
+/// The reference responder (bench/support/c_rsi_responder.hpp) with a real-time priority.
 class CResponder {
  public:
-  explicit CResponder(int fifo_priority) {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (fd_ < 0 || ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-      throw std::runtime_error(std::string("C responder: bind: ") + std::strerror(errno));
-    }
-    socklen_t len = sizeof a;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
-    thread_ = std::thread([this] { run(); });
-    sched_error_ = bench::set_fifo(thread_.native_handle(), fifo_priority);
-  }
-  ~CResponder() {
-    stop_ = true;
-    thread_.join();
-    ::close(fd_);
-  }
-  CResponder(const CResponder&) = delete;
-  CResponder& operator=(const CResponder&) = delete;
-  [[nodiscard]] std::uint16_t port() const { return port_; }
+  explicit CResponder(int fifo_priority)
+      : sched_error_(bench::set_fifo(responder_.native_handle(), fifo_priority)) {}
+  [[nodiscard]] std::uint16_t port() const { return responder_.port(); }
   [[nodiscard]] const std::string& sched_error() const { return sched_error_; }
 
  private:
-  void run() {
-    char out[256];
-    while (!stop_.load(std::memory_order_relaxed)) {
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, 50) <= 0) continue;
-      sockaddr_in from{};
-      socklen_t fl = sizeof from;
-      const ssize_t n =
-          ::recvfrom(fd_, buf_, sizeof buf_ - 1, 0, reinterpret_cast<sockaddr*>(&from), &fl);
-      if (n <= 0) continue;
-      buf_[n] = '\0';
-      const char* ipoc = std::strstr(buf_, "<IPOC>");
-      if (ipoc == nullptr) continue;
-      const unsigned long long v = std::strtoull(ipoc + 6, nullptr, 10);
-      const int len =
-          std::snprintf(out, sizeof out, "<Sen Type=\"ImFree\"><IPOC>%llu</IPOC></Sen>", v);
-      ::sendto(fd_, out, static_cast<std::size_t>(len), 0, reinterpret_cast<sockaddr*>(&from), fl);
-    }
-  }
-  int fd_ = -1;
-  std::uint16_t port_ = 0;
-  char buf_[65536];
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  bench::CRsiResponder responder_;
   std::string sched_error_;
 };
 

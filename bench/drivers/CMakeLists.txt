@@ -11,3 +11,4 @@ target_link_libraries(bench_tracker_link PRIVATE cellbench::options cellbench::t
 add_executable(bench_rsi_latency rsi_latency_bench.cpp)
 target_link_libraries(bench_rsi_latency PRIVATE cellbench::options cellbench::kuka cellbench::sim_krc
                                                 benchmark::benchmark)
+target_include_directories(bench_rsi_latency PRIVATE ${PROJECT_SOURCE_DIR}/bench/support)

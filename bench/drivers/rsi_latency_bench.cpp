@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "c_rsi_responder.hpp"
 #include "cellbench/kuka/rsi_link.hpp"
 #include "cellbench/sim_krc/rsi_sender.hpp"
 
@@ -33,53 +34,7 @@ namespace {
 
 using namespace cellbench;
 
-// The reference: what a plain C program would do.
-class CResponder {
- public:
-  CResponder() {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    socklen_t len = sizeof a;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
-    thread_ = std::thread([this] { run(); });
-  }
-  ~CResponder() {
-    stop_ = true;
-    thread_.join();
-    ::close(fd_);
-  }
-  std::uint16_t port() const { return port_; }
-
- private:
-  void run() {
-    char out[256];
-    while (!stop_.load(std::memory_order_relaxed)) {
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, 50) <= 0) continue;
-      sockaddr_in from{};
-      socklen_t fl = sizeof from;
-      const ssize_t n =
-          ::recvfrom(fd_, buf, sizeof buf - 1, 0, reinterpret_cast<sockaddr*>(&from), &fl);
-      if (n <= 0) continue;
-      buf[n] = '\0';
-      const char* ipoc = std::strstr(buf, "<IPOC>");
-      if (ipoc == nullptr) continue;
-      const unsigned long long v = std::strtoull(ipoc + 6, nullptr, 10);
-      const int len =
-          std::snprintf(out, sizeof out, "<Sen Type=\"ImFree\"><IPOC>%llu</IPOC></Sen>", v);
-      ::sendto(fd_, out, static_cast<std::size_t>(len), 0, reinterpret_cast<sockaddr*>(&from), fl);
-    }
-  }
-  int fd_ = -1;
-  std::uint16_t port_ = 0;
-  char buf[65536];
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
+using CResponder = cellbench::bench::CRsiResponder;  // the minimal C-style reference
 
 class Load {
  public:
