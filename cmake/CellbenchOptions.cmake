@@ -11,7 +11,11 @@ endif()
 
 if(CELLBENCH_SANITIZE)
   target_compile_options(cellbench_options INTERFACE -fsanitize=address,undefined
-                                                     -fno-omit-frame-pointer -fno-sanitize-recover=all)
+                                                     -fno-omit-frame-pointer -fno-sanitize-recover=all
+                                                     # GCC 12 reports false maybe-uninitialized
+                                                     # warnings in libstdc++ (std::regex) at -O1
+                                                     # with the sanitizers.
+                                                     $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   target_link_options(cellbench_options INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -22,7 +26,11 @@ if(CELLBENCH_FUZZ)
     message(FATAL_ERROR "CELLBENCH_FUZZ needs clang (cmake --preset fuzz)")
   endif()
   target_compile_options(cellbench_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
-                                                     -fno-omit-frame-pointer -fno-sanitize-recover=all)
+                                                     -fno-omit-frame-pointer -fno-sanitize-recover=all
+                                                     # GCC 12 reports false maybe-uninitialized
+                                                     # warnings in libstdc++ (std::regex) at -O1
+                                                     # with the sanitizers.
+                                                     $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endif()
 
 # Adds a static library for one top-level folder with the alias cellbench::<name>.

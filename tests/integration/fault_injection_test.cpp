@@ -21,29 +21,8 @@
 namespace cellbench::integration {
 namespace {
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 bool contains(const std::string& text, const std::string& what) {
   return lower(text).find(lower(what)) != std::string::npos;
-}
-
-std::int64_t now_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
-/// Polls `f` every 50 ms until it is true or `timeout` passes (a condition, not a sleep).
-bool eventually(const std::function<bool()>& f, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (f()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return f();
 }
 
 /// What the daemon reports as stored for run `id`: its rows (runs.get, counted in the database)

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "cellbench/test/daemon_process.hpp"
 #include "cellbench/test/rpc_connection.hpp"
@@ -23,6 +25,29 @@ namespace cellbench::integration {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
+
+/// `s` in lower case (ASCII), for case-insensitive checks of reasons and messages.
+inline std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+/// Host steady_clock in microseconds: the clock cellbenchd stamps samples with (t_host_us).
+inline std::int64_t now_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+/// Polls `f` every 50 ms until it is true or `timeout` passes (a condition, not a sleep).
+inline bool eventually(const std::function<bool()>& f, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (f()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return f();
+}
 
 inline const std::string kDaemonBinary = CELLBENCHD;
 inline const std::string kSimJson = std::string(CELLBENCH_CONFIG_DIR) + "/sim.json";

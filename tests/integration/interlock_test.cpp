@@ -15,22 +15,6 @@
 namespace cellbench::integration {
 namespace {
 
-std::int64_t now_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-
-/// Polls `f` every 50 ms until it is true or `timeout` passes.
-bool eventually(const std::function<bool()>& f, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (f()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return f();
-}
-
 class Interlocks : public ::testing::Test {
  protected:
   void TearDown() override { print_log_on_failure(h_.daemon); }

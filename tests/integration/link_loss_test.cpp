@@ -13,11 +13,6 @@
 namespace cellbench::integration {
 namespace {
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 class LinkLoss : public ::testing::Test {
  protected:
   void TearDown() override { print_log_on_failure(h_.daemon); }
