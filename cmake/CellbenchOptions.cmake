@@ -11,11 +11,7 @@ endif()
 
 if(CELLBENCH_SANITIZE)
   target_compile_options(cellbench_options INTERFACE -fsanitize=address,undefined
-                                                     -fno-omit-frame-pointer -fno-sanitize-recover=all
-                                                     # GCC 12 reports false maybe-uninitialized
-                                                     # warnings in libstdc++ (std::regex) at -O1
-                                                     # with the sanitizers.
-                                                     $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+                                                     -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(cellbench_options INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -26,11 +22,7 @@ if(CELLBENCH_FUZZ)
     message(FATAL_ERROR "CELLBENCH_FUZZ needs clang (cmake --preset fuzz)")
   endif()
   target_compile_options(cellbench_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
-                                                     -fno-omit-frame-pointer -fno-sanitize-recover=all
-                                                     # GCC 12 reports false maybe-uninitialized
-                                                     # warnings in libstdc++ (std::regex) at -O1
-                                                     # with the sanitizers.
-                                                     $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+                                                     -fno-omit-frame-pointer -fno-sanitize-recover=all)
 endif()
 
 # Adds a static library for one top-level folder with the alias cellbench::<name>.
@@ -44,4 +36,13 @@ function(cellbench_add_library name)
   target_link_libraries(cellbench_${name} PUBLIC ${ARG_PUBLIC_DEPS}
                         PRIVATE cellbench::options ${ARG_PRIVATE_DEPS})
   set_target_properties(cellbench_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+# GCC 12 reports false -Wmaybe-uninitialized warnings inside libstdc++'s std::regex at -O1 with the
+# sanitizers; only the translation units that use <regex> get the warning turned off.
+function(cellbench_regex_sources)
+  if(CELLBENCH_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                                PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+  endif()
 endfunction()

@@ -53,3 +53,4 @@ target_compile_definitions(cli_report_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:
                                                    CELLBENCHD="$<TARGET_FILE:cellbenchd>"
                                                    CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 add_dependencies(cli_report_test cellbench cellbenchd)
+cellbench_regex_sources(report_cli_test.cpp)

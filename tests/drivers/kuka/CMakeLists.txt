@@ -22,3 +22,4 @@ cellbench_add_test(kuka_krc_files_test
   LIBS cellbench::kuka cellbench::sim_krc pugixml::pugixml)
 target_compile_definitions(kuka_krc_files_test PRIVATE
   CELLBENCH_KRC_DIR="${PROJECT_SOURCE_DIR}/drivers/kuka/krc")
+cellbench_regex_sources(krc_files_test.cpp)
