@@ -142,7 +142,12 @@ struct TrackerSimServer::Impl {
     if (!client_fd.valid()) return;
     std::size_t off = 0;
     while (off < bytes.size()) {
-      const ssize_t n = ::write(client_fd.get(), bytes.data() + off, bytes.size() - off);
+      // A TCP client that has gone away must not SIGPIPE the process (the simulator runs inside
+      // cellbenchd and the tests): send() with MSG_NOSIGNAL; a pty is not a socket, so write().
+      ssize_t n = ::send(client_fd.get(), bytes.data() + off, bytes.size() - off, MSG_NOSIGNAL);
+      if (n < 0 && errno == ENOTSOCK) {
+        n = ::write(client_fd.get(), bytes.data() + off, bytes.size() - off);
+      }
       if (n > 0) {
         off += static_cast<std::size_t>(n);
         continue;
