@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "cellbench/test/rpc_connection.hpp"
+#include "cellbench/test/run_waits.hpp"
 
 namespace cellbench::bench {
 
@@ -126,34 +127,14 @@ inline std::optional<ProcSample> read_proc(pid_t pid) {
   return s;
 }
 
-inline bool is_terminal(const std::string& state) {
-  return state == "done" || state == "aborted" || state == "failed";
-}
+inline bool is_terminal(const std::string& state) { return test::is_terminal_run_state(state); }
 
-/// Waits for the `state` notification that ends run `run_id` on `rpc` (subscribed to "state"
-/// before the run started). Returns its params, or null on timeout. A run paused for longer than
-/// `max_pause` ends the wait with the `paused` transition (nothing would resume it).
+/// The run's end (tests/support run_waits.hpp): null on timeout; a run paused for longer than
+/// `max_pause` ends the wait with the `paused` transition.
 inline json wait_run_end(test::RpcConnection& rpc, std::int64_t run_id,
                          std::chrono::milliseconds timeout,
                          std::chrono::milliseconds max_pause = std::chrono::seconds(60)) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  json paused;
-  for (;;) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now >= deadline) return paused;
-    auto wait = deadline - now;
-    if (!paused.is_null() && wait > max_pause) wait = max_pause;
-    const auto n = rpc.wait_notification(
-        [&](const json& m) {
-          const json p = m.value("params", json::object());
-          return m.value("method", "") == "state" && p.value("run_id", std::int64_t{-1}) == run_id;
-        },
-        std::chrono::duration_cast<std::chrono::milliseconds>(wait));
-    if (!n) return paused;
-    const json p = n->message["params"];
-    if (is_terminal(p.value("to", ""))) return p;
-    paused = p.value("to", "") == "paused" ? p : json();
-  }
+  return test::wait_run_end_unpaused(rpc, run_id, timeout, max_pause);
 }
 
 /// The calibration of the simulated cell's truth (config sim.truth + tool), for calibration.set.

@@ -19,6 +19,7 @@
 
 #include "cellbench/test/daemon_process.hpp"
 #include "cellbench/test/rpc_connection.hpp"
+#include "cellbench/test/run_waits.hpp"
 #include "cellbench/test/temp_dir.hpp"
 
 namespace cellbench::integration {
@@ -77,9 +78,7 @@ inline json cell_patch(double time_scale, bool imperfections) {
        {{"time_scale", time_scale}, {"krc", {{"imperfections", {{"enabled", imperfections}}}}}}}};
 }
 
-inline bool is_terminal(const std::string& state) {
-  return state == "done" || state == "aborted" || state == "failed";
-}
+inline bool is_terminal(const std::string& state) { return test::is_terminal_run_state(state); }
 
 /// Waits for the `state` notification that ends run `run_id` (the connection must be subscribed
 /// to "state" before the run was started) and returns its params; null on timeout.
@@ -95,33 +94,7 @@ inline json wait_run_end(test::RpcConnection& rpc, std::int64_t run_id,
   return n ? n->message["params"] : json();
 }
 
-/// Like wait_run_end(), but a run that stays paused for longer than `max_pause` (one that no
-/// link loss explains, so nothing will resume it) ends the wait at once: returns the `paused`
-/// transition's params (with "to": "paused") so that the test fails with its reason instead of
-/// timing out.
-inline json wait_run_end_unpaused(test::RpcConnection& rpc, std::int64_t run_id,
-                                  std::chrono::milliseconds timeout,
-                                  std::chrono::milliseconds max_pause = std::chrono::seconds(60)) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  json paused;
-  for (;;) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now >= deadline) return paused;
-    const auto wait =
-        paused.is_null() ? deadline - now
-                         : std::min<std::chrono::steady_clock::duration>(deadline - now, max_pause);
-    const auto n = rpc.wait_notification(
-        [&](const json& m) {
-          const json p = m.value("params", json::object());
-          return m.value("method", "") == "state" && p.value("run_id", std::int64_t{-1}) == run_id;
-        },
-        std::chrono::duration_cast<std::chrono::milliseconds>(wait));
-    if (!n) return paused;  // timeout, or paused for longer than max_pause
-    const json p = n->message["params"];
-    if (is_terminal(p.value("to", ""))) return p;
-    paused = p.value("to", "") == "paused" ? p : json();
-  }
-}
+using test::wait_run_end_unpaused;  // a paused run nothing resumes ends the wait at once
 
 /// Waits for a `state` notification of run `run_id` that satisfies `pred(params)`.
 inline std::optional<test::ReceivedNotification> wait_state(
