@@ -18,7 +18,7 @@ cellbench_add_test(sim_rsi_loopback_test
 
 cellbench_add_test(sim_kinematics_test
   SOURCES kinematics_test.cpp
-  LIBS cellbench::sim_krc)
+  LIBS cellbench::sim_krc Eigen3::Eigen)
 
 cellbench_add_test(sim_eki_motion_test
   SOURCES eki_motion_test.cpp

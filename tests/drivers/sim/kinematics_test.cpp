@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 
@@ -20,6 +21,46 @@ TEST(Kr16Kinematics, HomePoseIsForwardWithFlangeHorizontal) {
   EXPECT_NEAR(p.y_mm, 0.0, 1e-9);
   EXPECT_NEAR(p.z_mm, 675.0 + 680.0 + 170.0, 1e-9);
   EXPECT_NEAR(std::abs(p.b_deg), 90.0, 1e-6);  // tool z points along base +X
+}
+
+// forward() multiplies out the modified-DH factors by hand; this checks it against composing
+// Rx(alpha) Tx(a) Rz(theta) Tz(d) with Eigen's transforms, on a perturbed arm and seeded random
+// axes. Three tool points on the flange's axes pin down the flange orientation as well.
+TEST(Kr16Kinematics, ForwardMatchesTheComposedDhFactors) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Kr16Parameters params = Kr16Parameters::nominal();
+  for (auto& j : params.joints) {
+    j.alpha_deg += 0.5 * u(rng);
+    j.a_mm += 2.0 * u(rng);
+    j.d_mm += 2.0 * u(rng);
+    j.theta_offset_deg += 0.5 * u(rng);
+  }
+  constexpr double kDeg = M_PI / 180.0;
+  const std::array<Eigen::Vector3d, 3> tool_points = {
+      Eigen::Vector3d(100, 0, 0), Eigen::Vector3d(0, 100, 0), Eigen::Vector3d(0, 0, 100)};
+  for (int i = 0; i < 50; ++i) {
+    kuka::JointsDeg q{};
+    for (auto& v : q) v = 120.0 * u(rng);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (std::size_t k = 0; k < 6; ++k) {
+      const auto& j = params.joints[k];
+      T.rotate(Eigen::AngleAxisd(j.alpha_deg * kDeg, Eigen::Vector3d::UnitX()));
+      T.translate(Eigen::Vector3d(j.a_mm, 0, 0));
+      T.rotate(Eigen::AngleAxisd((j.sign * q[k] + j.theta_offset_deg) * kDeg,
+                                 Eigen::Vector3d::UnitZ()));
+      T.translate(Eigen::Vector3d(0, 0, j.d_mm));
+    }
+    for (const Eigen::Vector3d& p_flange : tool_points) {
+      Kr16Parameters with_tool = params;
+      with_tool.flange_tcp = {p_flange.x(), p_flange.y(), p_flange.z(), 0.0, 0.0, 0.0};
+      const auto p = Kr16Kinematics(with_tool).forward(q);
+      const Eigen::Vector3d expected = T * p_flange;
+      EXPECT_NEAR(p.x_mm, expected.x(), 1e-9) << i;
+      EXPECT_NEAR(p.y_mm, expected.y(), 1e-9) << i;
+      EXPECT_NEAR(p.z_mm, expected.z(), 1e-9) << i;
+    }
+  }
 }
 
 TEST(Kr16Kinematics, InverseRoundTripsOnSeededRandomPoses) {

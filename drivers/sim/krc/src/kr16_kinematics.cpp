@@ -15,19 +15,25 @@ using detail::to_iso;
 using detail::to_pose;
 
 Eigen::Isometry3d fk_iso(const Kr16Parameters& P, const kuka::JointsDeg& q) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  // Modified DH, Rx(alpha) Tx(a) Rz(theta) Tz(d), written out: this runs several times per
+  // simulation step (and per IK iteration), so it avoids building each factor.
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  Eigen::Matrix4d A = Eigen::Matrix4d::Identity();
   for (std::size_t i = 0; i < 6; ++i) {
     const DhJoint& j = P.joints[i];
     const double theta = (j.sign * q[i] + j.theta_offset_deg) * kDeg;
-    // Modified DH: Rx(alpha) Tx(a) Rz(theta) Tz(d).
-    Eigen::Isometry3d step = Eigen::Isometry3d::Identity();
-    step.rotate(Eigen::AngleAxisd(j.alpha_deg * kDeg, Eigen::Vector3d::UnitX()));
-    step.translate(Eigen::Vector3d(j.a_mm, 0, 0));
-    step.rotate(Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()));
-    step.translate(Eigen::Vector3d(0, 0, j.d_mm));
-    T = T * step;
+    const double alpha = j.alpha_deg * kDeg;
+    const double ct = std::cos(theta), st = std::sin(theta);
+    const double ca = std::cos(alpha), sa = std::sin(alpha);
+    A << ct, -st, 0.0, j.a_mm,             //
+        ca * st, ca * ct, -sa, -sa * j.d_mm,  //
+        sa * st, sa * ct, ca, ca * j.d_mm,    //
+        0.0, 0.0, 0.0, 1.0;
+    T = T * A;
   }
-  return T * to_iso(P.flange_tcp);
+  Eigen::Isometry3d out;
+  out.matrix() = T;
+  return out * to_iso(P.flange_tcp);
 }
 
 Eigen::Matrix<double, 6, 1> pose_error(const Eigen::Isometry3d& target,

@@ -244,6 +244,17 @@ void MotionExecutor::step(double dt, std::vector<MotionEvent>& events) {
   q_cmd_prev_ = q_cmd_;
 }
 
+kuka::JointsDeg MotionExecutor::true_axes_deg() const {
+  kuka::JointsDeg q{};
+  for (std::size_t i = 0; i < 6; ++i) {
+    q[i] = q_act_[i] + axis_corr_[i];
+    if (truth_.config.enabled) {
+      q[i] += truth_.joint_offsets_deg[i] + backlash_[i] + rep_noise_[i];
+    }
+  }
+  return q;
+}
+
 MotionSnapshot MotionExecutor::snapshot() const {
   MotionSnapshot s;
   s.t_sim_s = t_;
@@ -252,18 +263,22 @@ MotionSnapshot MotionExecutor::snapshot() const {
   const Eigen::Isometry3d tool = to_iso(tools_[static_cast<std::size_t>(active_tool_)]);
   s.r_sol = to_pose(to_iso(nominal_.forward(q_cmd_)) * tool);
   s.r_ist = to_pose(to_iso(nominal_.forward(q_act_)) * tool);
-  for (std::size_t i = 0; i < 6; ++i) {
-    s.q_true_deg[i] = q_act_[i] + axis_corr_[i];
-    if (truth_.config.enabled) {
-      s.q_true_deg[i] += truth_.joint_offsets_deg[i] + backlash_[i] + rep_noise_[i];
-    }
-  }
+  s.q_true_deg = true_axes_deg();
   const Eigen::Isometry3d T = to_iso(true_arm_.forward(s.q_true_deg));
   s.true_flange = to_pose(T);
   s.true_tcp = to_pose(T * tool);
   s.moving = current_ != nullptr || !queue_.empty();
   s.queued = queue_.size() + (current_ ? 1 : 0) + (blending_ ? 1 : 0);
   return s;
+}
+
+TruthSample MotionExecutor::truth() const {
+  TruthSample t;
+  t.t_sim_s = t_;
+  const Eigen::Isometry3d T = to_iso(true_arm_.forward(true_axes_deg()));
+  t.T_robot_flange = to_pose(T);
+  t.T_robot_tcp = to_pose(T * to_iso(tools_[static_cast<std::size_t>(active_tool_)]));
+  return t;
 }
 
 }  // namespace cellbench::sim_krc

@@ -36,11 +36,8 @@ struct SimKrc::Impl {
   std::condition_variable stop_cv;
   bool stopping = false;
 
-  void record(const MotionSnapshot& s) {
-    TruthSample& t = history[(head + count) % capacity];
-    t.t_sim_s = s.t_sim_s;
-    t.T_robot_flange = s.true_flange;
-    t.T_robot_tcp = s.true_tcp;
+  void record(const TruthSample& s) {
+    history[(head + count) % capacity] = s;
     if (count < capacity) {
       ++count;
     } else {
@@ -76,16 +73,19 @@ struct SimKrc::Impl {
       const double target = clock.now_s();
       const std::array<double, 6> corr = rsi ? rsi->axis_correction() : std::array<double, 6>{};
       MotionSnapshot snap;
-      {
+      // Catch up with the clock, at most 2 s of simulated time per wake-up, in chunks of at most
+      // kChunk steps so the RSI sender (which reads `latest` under `mu`) never waits long.
+      constexpr int kChunk = 16;
+      int budget = static_cast<int>(2.0 / step);
+      for (bool behind = true; behind;) {
         std::lock_guard lk(mu);
         exec.set_axis_correction(corr);
-        // Catch up with the clock, at most 2 s of simulated time per wake-up.
-        int budget = static_cast<int>(2.0 / step);
-        while (t_sim + step <= target && budget-- > 0) {
+        for (int n = 0; n < kChunk && budget > 0 && t_sim + step <= target; ++n, --budget) {
           exec.step(step, events);
           t_sim += step;
-          record(exec.snapshot());
+          record(exec.truth());
         }
+        behind = budget > 0 && t_sim + step <= target;
         latest = exec.snapshot();
         snap = latest;
       }

@@ -13,6 +13,7 @@
 #include "cellbench/sim_krc/ground_truth.hpp"
 #include "cellbench/sim_krc/kr16_kinematics.hpp"
 #include "cellbench/sim_krc/trapezoid_profile.hpp"
+#include "cellbench/sim_krc/truth_source.hpp"
 
 namespace cellbench::sim_krc {
 
@@ -69,6 +70,9 @@ class MotionExecutor {
   /// Adds RSI axis corrections (deg) to the true and actual axes.
   void set_axis_correction(const std::array<double, 6>& corr) { axis_corr_ = corr; }
   MotionSnapshot snapshot() const;
+  /// Only the ground truth of snapshot() (true flange and TCP): one forward kinematics instead of
+  /// three, for the per-step truth history.
+  TruthSample truth() const;
   void set_tool(int index, const kuka::KukaPose& T_flange_tool);
   void set_base(int index, const kuka::KukaPose& T_robot_base);
 
@@ -82,6 +86,7 @@ class MotionExecutor {
   kuka::JointsDeg eval(Segment& s, bool& failed);
   double remaining_mm(const Segment& s, const kuka::JointsDeg& q) const;
   kuka::KukaPose flange_target(const SimMove& m) const;
+  kuka::JointsDeg true_axes_deg() const;
 
   GroundTruth truth_;
   Kr16Kinematics nominal_;
