@@ -686,7 +686,14 @@ auto in_transaction(const Db& db, F&& body) {
       return r;
     }
   } catch (...) {
-    db.exec("ROLLBACK");
+    // SQLite rolls back by itself on some errors (SQLITE_FULL, SQLITE_IOERR); a ROLLBACK then
+    // fails with "no transaction is active" and would hide the error that matters.
+    if (sqlite3_get_autocommit(db.get()) == 0) {
+      try {
+        db.exec("ROLLBACK");
+      } catch (const StorageError&) {
+      }
+    }
     throw;
   }
 }

@@ -58,9 +58,16 @@ void FakeCell::set_move_error(const std::string& text) {
   move_error_ = text;
 }
 
+void FakeCell::set_on_reached(std::function<void(int n)> f) {
+  std::lock_guard lock(m_);
+  on_reached_ = std::move(f);
+}
+
 void FakeCell::tick() {
   daemon::RobotPort::MoveDone done;
   daemon::MoveOutcome outcome;
+  std::function<void(int)> on_reached;
+  int reached = 0;
   {
     std::lock_guard lock(m_);
     const std::int64_t t = now_us();
@@ -78,6 +85,8 @@ void FakeCell::tick() {
         done = std::move(motion_->done);
         outcome = {daemon::MoveOutcome::Kind::kReached, ""};
         motion_.reset();
+        on_reached = on_reached_;
+        reached = ++reached_;
       }
     }
     if (robot_up_) {
@@ -111,6 +120,7 @@ void FakeCell::tick() {
       }
     }
   }
+  if (on_reached) on_reached(reached);
   if (done) done(outcome);
 }
 

@@ -11,6 +11,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <random>
@@ -49,6 +50,9 @@ class FakeCell {
   void set_tracker_connected(bool up);
   /// Moves that fail with a controller error from now on (empty: none).
   void set_move_error(const std::string& text);
+  /// Called on the fake's thread when move number `n` (1, 2, ...) reaches its target, before the
+  /// orchestrator hears of it.
+  void set_on_reached(std::function<void(int n)> f);
 
   int stops() const { return stops_.load(); }
   int moves() const { return moves_.load(); }
@@ -102,6 +106,8 @@ class FakeCell {
   bool robot_up_ = true;
   bool tracker_up_ = true;
   std::string move_error_;
+  std::function<void(int)> on_reached_;
+  int reached_ = 0;
   std::array<double, 6> pose_{1200.0, 0.0, 1000.0, 0.0, 90.0, 0.0};
   std::optional<Motion> motion_;
   std::deque<daemon::RobotObservation> robot_hist_;

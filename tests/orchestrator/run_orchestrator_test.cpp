@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 #include <spdlog/sinks/null_sink.h>
+#include <sys/resource.h>
+
+#include <csignal>
 #include <spdlog/spdlog.h>
 
 #include <atomic>
@@ -358,6 +361,46 @@ TEST_F(Orchestration, ControllerErrorFailsTheRun) {
   const std::int64_t id = result("test.start", {{"test", "pose"}, {"cycles", 2}})["run_id"];
   ASSERT_EQ(wait_state(id, "terminal"), "failed");
   EXPECT_NE(notes(id).find("KSS01234 workspace exceeded"), std::string::npos) << notes(id);
+}
+
+// A program transition (here "arrived") that cannot be stored pauses the run naming storage, as
+// data that cannot be stored does, instead of failing it; the run resumes by itself and
+// completes once the database can grow again. The database's files are kept from growing with
+// RLIMIT_FSIZE on this process, set the moment the fake robot reaches its 4th target, before
+// the orchestrator applies "arrived".
+TEST_F(Orchestration, ATransitionThatCannotBeStoredPausesAndTheRunCompletes) {
+  start();
+  result("calibration.set", truth_calibration(cell_->truth()));
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  const auto old_xfsz = std::signal(SIGXFSZ, SIG_IGN);  // EFBIG instead of the signal
+  const fs::path wal = dir_.path() / "cellbench.db-wal";
+  std::atomic<bool> limited{false};
+  cell_->set_on_reached([&](int n) {
+    if (n != 4) return;
+    std::error_code ec;
+    const auto size = fs::file_size(wal, ec);
+    const rlimit tight{static_cast<rlim_t>(ec ? 0 : size), old.rlim_max};
+    limited = ::setrlimit(RLIMIT_FSIZE, &tight) == 0;
+  });
+  const std::int64_t id = result("test.start", {{"test", "pose"}, {"cycles", 2}})["run_id"];
+  ASSERT_TRUE(wait_for([&] { return limited.load(); }, 30s)) << "the limit was not set";
+  std::string st;
+  const bool paused = wait_for(
+      [&] {
+        const json s = result("status");
+        st = s.value("run", json::object()).value("state", "");
+        return st == "paused";
+      },
+      30s);
+  const json storage = result("status")["storage"];
+  ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &old), 0);  // the database can grow again
+  ASSERT_TRUE(paused) << "the run is " << st << ", storage " << storage.dump();
+  ASSERT_EQ(wait_state(id, "terminal"), "done") << notes(id);
+  std::signal(SIGXFSZ, old_xfsz);
+  // The pause itself could not be stored (its reason says so in the log); the resume is.
+  EXPECT_NE(notes(id).find("resume:links restored"), std::string::npos) << notes(id);
+  EXPECT_EQ(run(id)["results"]["summary"]["poses"], 10) << notes(id);
 }
 
 TEST_F(Orchestration, LinearPathTestReportsPathCharacteristics) {

@@ -556,34 +556,51 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
 
   // --- run manager access (posted to the io thread)
 
-  /// Applies `event` on the io thread and waits for the outcome (nullopt: the run is not active).
-  std::optional<daemon::RunTransition> post_apply(RunEvent event, const std::string& note) {
-    auto pr = std::make_shared<std::promise<std::optional<daemon::RunTransition>>>();
+  /// Applies `event` on the io thread and waits for the outcome (nullopt: the run is not active,
+  /// or the transition could not be stored: then `*storage_error` says why, if given).
+  std::optional<daemon::RunTransition> post_apply(RunEvent event, const std::string& note,
+                                                  std::string* storage_error = nullptr) {
+    struct Outcome {
+      std::optional<daemon::RunTransition> t;
+      std::string storage_error;
+    };
+    auto pr = std::make_shared<std::promise<Outcome>>();
     auto fut = pr->get_future();
     daemon::Daemon* d = &d_;
     const std::int64_t id = ctx_->job.run_id;
     d_.post([d, pr, event, note, id] {
-      std::optional<daemon::RunTransition> out;
+      Outcome out;
       try {
         auto& rm = d->runs();
         const auto cur = rm.current();
-        if (rm.active() && cur && cur->id == id) out = rm.apply(event, note);
+        if (rm.active() && cur && cur->id == id) out.t = rm.apply(event, note);
+      } catch (const daemon::StorageError& e) {
+        out.t.reset();
+        out.storage_error = e.what();
       } catch (const std::exception&) {
-        out.reset();
+        out.t.reset();
       }
-      pr->set_value(out);
+      pr->set_value(std::move(out));
     });
     while (fut.wait_for(std::chrono::milliseconds(20)) != std::future_status::ready) {
       if (shutdown_ || d_.io().stopped()) throw EndSignal{};
     }
-    return fut.get();
+    Outcome out = fut.get();
+    if (storage_error != nullptr) *storage_error = std::move(out.storage_error);
+    return std::move(out.t);
   }
 
-  /// Applies a program event; a refusal caused by a pause or an end unwinds, any other fails.
+  /// Applies a program event; a refusal caused by a pause or an end unwinds, a transition that
+  /// cannot be stored pauses the run (like data that cannot be stored: the step is done again
+  /// once the run resumes), any other refusal fails it.
   void advance(RunEvent event, const std::string& note = {}) {
-    const auto t = post_apply(event, note);
+    std::string storage_error;
+    const auto t = post_apply(event, note, &storage_error);
     if (t && t->accepted) return;
     check();
+    if (!storage_error.empty()) {
+      throw LinkLost{"storage: the run's state cannot be recorded: " + storage_error, true};
+    }
     throw RunFailure("the run state machine refused '" + std::string(daemon::to_string(event)) +
                      "': " + (t ? t->reason : std::string("the run is not active")));
   }
@@ -733,6 +750,9 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
       advance(RunEvent::kProgramComplete);
       return;
     } catch (const PauseSignal&) {
+      await_resume();
+    } catch (const LinkLost& l) {  // the transition could not be stored
+      pause_for(l);
       await_resume();
     }
     with_retry([&](int) {
@@ -983,6 +1003,9 @@ class RunOrchestrator::Impl : public daemon::RunDriver,
           advance(RunEvent::kMeasured);
         } catch (const PauseSignal&) {
           await_resume();  // resumes in moving: where kMeasured leads
+        } catch (const LinkLost& l) {  // the transition could not be stored
+          pause_for(l);
+          await_resume();
         }
       }
     }
