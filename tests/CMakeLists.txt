@@ -1,12 +1,20 @@
 include(GoogleTest)
 
 # Adds one GoogleTest executable per unit: cellbench_add_test(<name> SOURCES ... LIBS ...).
+# cellbench_add_test(NAME SOURCES ... LIBS ... [TIMED_CELL])
+# TIMED_CELL: the tests run a time-scaled simulated cell and check timing against its truth; ctest
+# runs no two such tests at once (resource lock "timed_cell"), so that under `ctest -j` on two
+# cores one cell never starves another (short tests still run beside them).
 function(cellbench_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "TIMED_CELL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE cellbench::options cellbench::test_support ${ARG_LIBS}
                                         GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  set(props TIMEOUT 300)
+  if(ARG_TIMED_CELL)
+    list(APPEND props RESOURCE_LOCK timed_cell)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
 
 add_subdirectory(support)

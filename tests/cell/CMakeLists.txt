@@ -2,7 +2,8 @@ find_package(spdlog REQUIRED)
 
 cellbench_add_test(cell_ports_test
   SOURCES cell_ports_test.cpp
-  LIBS cellbench::cell cellbench::calib Eigen3::Eigen nlohmann_json::nlohmann_json)
+  LIBS cellbench::cell cellbench::calib Eigen3::Eigen nlohmann_json::nlohmann_json
+  TIMED_CELL)
 target_compile_definitions(cell_ports_test PRIVATE
                            CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 

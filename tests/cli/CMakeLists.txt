@@ -48,7 +48,8 @@ cellbench_add_test(cli_progress_display_test
 # rendered in headless Chromium (Debian chromium; skipped without it unless CI=true).
 cellbench_add_test(cli_report_test
   SOURCES report_cli_test.cpp
-  LIBS cellbench::test_daemon)
+  LIBS cellbench::test_daemon
+  TIMED_CELL)
 target_compile_definitions(cli_report_test PRIVATE CELLBENCH_CLI="$<TARGET_FILE:cellbench>"
                                                    CELLBENCHD="$<TARGET_FILE:cellbenchd>"
                                                    CELLBENCH_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -13,7 +13,8 @@ add_dependencies(integration_api_test cellbenchd)
 # End to end on the simulated cell: calibration, pose test and link loss against sim.truth.
 cellbench_add_test(integration_cell_test
   SOURCES calibration_truth_test.cpp pose_truth_test.cpp link_loss_test.cpp interlock_test.cpp
-  LIBS cellbench::test_daemon)
+  LIBS cellbench::test_daemon
+  TIMED_CELL)
 target_compile_definitions(integration_cell_test PRIVATE ${INTEGRATION_DEFS})
 add_dependencies(integration_cell_test cellbenchd)
 
@@ -21,6 +22,7 @@ add_dependencies(integration_cell_test cellbenchd)
 # mid-move, the database full (docs/testing.md, "Fault-injection suite").
 cellbench_add_test(integration_fault_test
   SOURCES fault_injection_test.cpp
-  LIBS cellbench::test_daemon)
+  LIBS cellbench::test_daemon
+  TIMED_CELL)
 target_compile_definitions(integration_fault_test PRIVATE ${INTEGRATION_DEFS})
 add_dependencies(integration_fault_test cellbenchd)

@@ -99,11 +99,14 @@ TEST_F(PoseTruth, ApAndRpAgreeWithTheTruePositions) {
   const std::int64_t id = started["result"]["run_id"];
 
   // The simulated KRC keeps its truth for the last 60 simulated seconds only (60 / time_scale host
-  // seconds), less than the run lasts; so the truth is sampled while the run goes on: after each
-  // measurement (a transition out of `measuring`), over the preceding 2.5 s of host time at 1 ms
-  // steps. Each attained pose's measurement time (the middle of its averaging window, a fraction
-  // of a second earlier) is then looked up in these samples.
+  // seconds, 6 s here), less than the run lasts; so the truth is sampled at 1 ms steps while the
+  // run goes on: after each measurement (a transition out of `measuring`), from where the last
+  // sampling ended up to now (at most the last 5 s). Each attained pose's measurement time (the
+  // middle of its averaging window, earlier than the transition) is then looked up in these
+  // samples. Sampling only the new stretch keeps each sim.truth call short, so the test keeps up
+  // with the run also when the daemon is slow (a sanitized build).
   std::map<std::int64_t, Vec3> truth_at;
+  std::int64_t sampled_until = now_us() - 5'000'000;
   json end;
   for (;;) {
     const auto n = wait_state(
@@ -117,8 +120,12 @@ TEST_F(PoseTruth, ApAndRpAgreeWithTheTruePositions) {
     // No link is lost in this test: a pause means the run is stuck.
     ASSERT_NE(n->message["params"].value("to", ""), "paused") << n->message.dump();
     if (n->message["params"].value("from", "") == "measuring") {
+      const std::int64_t now = now_us();
       json times = json::array();
-      for (int k = 0; k <= 2500; ++k) times.push_back(n->t_recv_us - k * 1000);
+      for (std::int64_t t = std::max(sampled_until, now - 5'000'000); t <= now; t += 1000) {
+        times.push_back(t);
+      }
+      sampled_until = now;
       const json at = rpc->result("sim.truth", {{"at_host_us", times}})["at"];
       for (const auto& a : at) {
         if (a["p_marker_robot_mm"].is_array()) {
