@@ -1,6 +1,7 @@
 #include "cellbench/sim_krc/kr16_kinematics.hpp"
 
 #include <Eigen/Dense>
+#include <array>
 #include <Eigen/Geometry>
 #include <cmath>
 
@@ -14,11 +15,17 @@ constexpr double kDeg = detail::kDegToRad;
 using detail::to_iso;
 using detail::to_pose;
 
-Eigen::Isometry3d fk_iso(const Kr16Parameters& P, const kuka::JointsDeg& q) {
+using Jacobian = Eigen::Matrix<double, 6, 6>;
+
+/// TCP pose for axis values q [deg]; with `J`, also the geometric Jacobian of the TCP in the units
+/// of pose_error(): mm per deg for the position rows, 1000 x rad per deg for the orientation rows.
+Eigen::Isometry3d fk_iso(const Kr16Parameters& P, const kuka::JointsDeg& q,
+                         Jacobian* J = nullptr) {
   // Modified DH, Rx(alpha) Tx(a) Rz(theta) Tz(d), written out: this runs several times per
   // simulation step (and per IK iteration), so it avoids building each factor.
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
   Eigen::Matrix4d A = Eigen::Matrix4d::Identity();
+  std::array<Eigen::Vector3d, 6> axis, on_axis;  // joint k's axis z_k and a point on it
   for (std::size_t i = 0; i < 6; ++i) {
     const DhJoint& j = P.joints[i];
     const double theta = (j.sign * q[i] + j.theta_offset_deg) * kDeg;
@@ -30,10 +37,22 @@ Eigen::Isometry3d fk_iso(const Kr16Parameters& P, const kuka::JointsDeg& q) {
         sa * st, sa * ct, ca, ca * j.d_mm,    //
         0.0, 0.0, 0.0, 1.0;
     T = T * A;
+    axis[i] = T.block<3, 1>(0, 2);
+    on_axis[i] = T.block<3, 1>(0, 3);  // Tz(d) moves along the axis
   }
   Eigen::Isometry3d out;
   out.matrix() = T;
-  return out * to_iso(P.flange_tcp);
+  out = out * to_iso(P.flange_tcp);
+  if (J != nullptr) {
+    const Eigen::Vector3d p_tcp = out.translation();
+    for (std::size_t k = 0; k < 6; ++k) {
+      const double s = P.joints[k].sign * kDeg;
+      const auto c = static_cast<Eigen::Index>(k);
+      J->block<3, 1>(0, c) = axis[k].cross(p_tcp - on_axis[k]) * s;
+      J->block<3, 1>(3, c) = axis[k] * (s * 1000.0);
+    }
+  }
+  return out;
 }
 
 Eigen::Matrix<double, 6, 1> pose_error(const Eigen::Isometry3d& target,
@@ -75,13 +94,17 @@ bool Kr16Kinematics::within_limits(const kuka::JointsDeg& q) const {
 
 std::optional<kuka::JointsDeg> Kr16Kinematics::solve_from(const kuka::KukaPose& tcp,
                                                           const kuka::JointsDeg& seed) const {
-  // Damped least squares with a numerical Jacobian; converges in a few iterations from a nearby
-  // seed (the previous interpolation step), in tens from a standard pose.
+  // Damped least squares with the geometric Jacobian, the damping adapted (x0.3 after a step that
+  // reduces the error, x10 after one that does not). It starts nearly undamped (Gauss-Newton):
+  // from a nearby seed (the previous interpolation step of a LIN motion, every simulation step)
+  // that converges in one or two iterations; from a far seed (a standard pose) the first steps
+  // fail and raise the damping, and it converges in tens.
   const Eigen::Isometry3d target = to_iso(tcp);
   kuka::JointsDeg q = seed;
-  double lambda = 1.0;
+  double lambda = 1e-4;
   for (int it = 0; it < 200; ++it) {
-    const Eigen::Isometry3d cur = fk_iso(params_, q);
+    Jacobian J;
+    const Eigen::Isometry3d cur = fk_iso(params_, q, &J);
     const Eigen::Matrix<double, 6, 1> e = pose_error(target, cur);
     if (e.head<3>().norm() < 1e-7 && e.tail<3>().norm() < 1e-6) {
       // Bring revolute values into their limits by whole turns where possible.
@@ -91,13 +114,6 @@ std::optional<kuka::JointsDeg> Kr16Kinematics::solve_from(const kuka::KukaPose& 
         if (q[k] > params_.joints[k].max_deg) q[k] -= 360.0;
       }
       return within_limits(q) ? std::optional(q) : std::nullopt;
-    }
-    Eigen::Matrix<double, 6, 6> J;
-    constexpr double h = 1e-6;  // deg
-    for (std::size_t k = 0; k < 6; ++k) {
-      kuka::JointsDeg qh = q;
-      qh[k] += h;
-      J.col(static_cast<Eigen::Index>(k)) = -pose_error(target, fk_iso(params_, qh)) / h + e / h;
     }
     const Eigen::Matrix<double, 6, 6> JJt = J * J.transpose();
     const Eigen::Matrix<double, 6, 1> dq =
