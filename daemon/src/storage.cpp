@@ -327,7 +327,16 @@ class Storage::Impl {
   /// Runs `f` on the writer thread in a transaction, after the samples queued before it.
   template <typename T>
   T call(std::function<T(const Db&)> f) {
-    std::packaged_task<T(const Db&)> task(std::move(f));
+    // A write that fails for lack of space says which limit it hit (file size limit, cap, disk),
+    // as the sample batches do: callers (the run's transitions) report it.
+    std::packaged_task<T(const Db&)> task([this, f = std::move(f)](const Db& db) -> T {
+      try {
+        return f(db);
+      } catch (const StorageError& e) {
+        if (!e.full()) throw;
+        throw StorageError(describe_failure(e), true);
+      }
+    });
     auto future = task.get_future();
     {
       std::lock_guard lock(mutex_);
