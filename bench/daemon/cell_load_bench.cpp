@@ -108,10 +108,12 @@ void print_row(const std::string& name, const Figures& f) {
   // lost: cycles whose reply was never seen (none within about one cycle after the next tick).
   const std::uint64_t lost =
       f.counters.sent > f.latency.count ? f.counters.sent - f.latency.count : 0;
-  std::printf("| %-22s | %8llu | %6llu | %6llu | %8llu | %7.1f | %7.1f | %7.1f | %7.1f |\n",
-              name.c_str(), static_cast<unsigned long long>(f.counters.sent),
-              static_cast<unsigned long long>(f.counters.late),
-              static_cast<unsigned long long>(lost),
+  std::printf(
+      "| %-22s | %8llu | %6llu | %9llu | %6llu | %8llu | %7.1f | %7.1f | %7.1f | %7.1f |\n",
+      name.c_str(), static_cast<unsigned long long>(f.counters.sent),
+      static_cast<unsigned long long>(f.counters.late),
+      static_cast<unsigned long long>(f.counters.late_sent_on_time),
+      static_cast<unsigned long long>(lost),
               static_cast<unsigned long long>(f.counters.overruns), f.latency.p50_us,
               f.latency.p99_us, f.latency.p999_us, f.latency.max_us);
 }
@@ -335,25 +337,27 @@ int run(int argc, char** argv) {
       "\nRSI reply latency, send -> kernel arrival of the reply at the simulated KRC "
       "(us), %.0f s, %d path tests done:\n\n",
       wall_s, paths_done);
-  std::printf("| %-22s | %8s | %6s | %6s | %8s | %7s | %7s | %7s | %7s |\n", "responder", "cycles",
-              "late", "lost", "overruns", "p50", "p99", "p99.9", "max");
-  std::printf("|%s|%s|%s|%s|%s|%s|%s|%s|%s|\n", std::string(24, '-').c_str(),
+  std::printf("| %-22s | %8s | %6s | %9s | %6s | %8s | %7s | %7s | %7s | %7s |\n", "responder",
+              "cycles", "late", "sent ok", "lost", "overruns", "p50", "p99", "p99.9", "max");
+  std::printf("|%s|%s|%s|%s|%s|%s|%s|%s|%s|%s|\n", std::string(24, '-').c_str(),
               std::string(10, '-').c_str(), std::string(8, '-').c_str(),
+              std::string(11, '-').c_str(),
               std::string(8, '-').c_str(), std::string(10, '-').c_str(),
               std::string(9, '-').c_str(), std::string(9, '-').c_str(), std::string(9, '-').c_str(),
               std::string(9, '-').c_str());
   print_row("cellbenchd (RsiLink)", daemon_fig);
   print_row("minimal C responder", c_fig);
   const double r999 = ratio(daemon_fig.latency.p999_us, c_fig.latency.p999_us);
-  std::printf("| %-22s | %8s | %6s | %6s | %8s | %7.2f | %7.2f | %7.2f | %7.2f |\n",
-              "ratio daemon / C", "", "", "", "",
+  std::printf("| %-22s | %8s | %6s | %9s | %6s | %8s | %7.2f | %7.2f | %7.2f | %7.2f |\n",
+              "ratio daemon / C", "", "", "", "", "",
               ratio(daemon_fig.latency.p50_us, c_fig.latency.p50_us),
               ratio(daemon_fig.latency.p99_us, c_fig.latency.p99_us), r999,
               ratio(daemon_fig.latency.max_us, c_fig.latency.max_us));
   std::printf(
-      "\n(late: no matching reply before the next tick; lost: no reply seen at all, within "
-      "about one more cycle; overruns: cycles the simulated KRC's own sender thread sent more "
-      "than half a cycle late)\n");
+      "\n(late: no matching reply before the next tick; sent ok: of those, the cycles whose "
+      "datagram had been sent within a tenth of a cycle of its tick (not made late by a late "
+      "send); lost: no reply seen at all, within about one more cycle; overruns: cycles the "
+      "simulated KRC's own sender thread sent more than half a cycle late)\n");
   std::printf("daemon status robot.rsi: %s\n",
               status.value("robot", json::object()).value("rsi", json()).dump().c_str());
   std::printf("daemon status control: %s\n", status.value("control", json()).dump().c_str());

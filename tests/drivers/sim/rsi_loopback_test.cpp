@@ -112,6 +112,7 @@ TEST(RsiLoopback, RsiTimeoutWhenTheDriverStopsAnswering) {
   EXPECT_EQ(sender.state(), sim_krc::RsiSenderState::kTimeout);
   EXPECT_NE(sender.message().find("RSITimeout"), std::string::npos) << sender.message();
   EXPECT_GE(sender.counters().late, 11u);
+  EXPECT_LE(sender.counters().late_sent_on_time, sender.counters().late);
   EXPECT_EQ(sender.counters().max_delay, 11u);
 }
 

@@ -328,6 +328,7 @@ struct RsiSender::Impl {
     std::int64_t delay = 0;
     std::uint64_t late_total = 0;
     bool replied = false;
+    bool sent_on_time = true;
     bool stop_edge = false;
     std::uint64_t prev_ipoc = 0;
     std::int64_t prev_sent_rt = 0;
@@ -347,6 +348,7 @@ struct RsiSender::Impl {
           ++late_total;
           std::lock_guard lk(mu);
           ++counters.late;
+          if (sent_on_time) ++counters.late_sent_on_time;
           counters.max_delay =
               std::max<std::uint64_t>(counters.max_delay, static_cast<std::uint64_t>(delay));
           for (Channel& ch : channels) {
@@ -375,6 +377,7 @@ struct RsiSender::Impl {
       const Steady::time_point t_sent = Steady::now();
       const std::int64_t sent_rt = realtime_ns();
       socket.send_to(asio::buffer(datagram), target, 0, ec);
+      sent_on_time = t_sent - tick <= period / 10;
       if (t_sent - tick > period / 2) {
         std::lock_guard lk(mu);
         ++counters.overruns;

@@ -47,6 +47,9 @@ struct RsiSenderCounters {
   std::uint64_t max_delay = 0;   ///< largest Delay value sent
   std::uint64_t clamped = 0;     ///< corrections clipped at correction_limit
   std::uint64_t overruns = 0;    ///< cycles this simulator itself sent > half a cycle late
+  /// late cycles whose datagram this simulator had sent within a tenth of a cycle of its tick:
+  /// the lateness is the responder's side (or the host's), not a late send
+  std::uint64_t late_sent_on_time = 0;
 };
 
 /// The RSI side of the simulated KRC: a fixed-rate clock (cycle_ms of simulated time) that sends
