@@ -2,9 +2,11 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "cellbench/iso9283/iso9283_error.hpp"
@@ -12,6 +14,19 @@
 
 namespace cellbench::iso9283 {
 namespace {
+
+/// "P2" < "P10": names compare by their text before a trailing number, then by the number.
+bool natural_less(const std::string& a, const std::string& b) {
+  const auto split = [](const std::string& s) {
+    std::size_t k = s.size();
+    while (k > 0 && std::isdigit(static_cast<unsigned char>(s[k - 1])) != 0) --k;
+    const std::string digits = s.substr(k);
+    // Leading zeros do not matter; more digits is a larger number.
+    const std::size_t nz = std::min(digits.find_first_not_of('0'), digits.size());
+    return std::make_tuple(s.substr(0, k), digits.size() - nz, digits.substr(nz));
+  };
+  return split(a) < split(b);
+}
 
 using detail::mean;
 using detail::sample_sd;
@@ -222,7 +237,7 @@ Exchangeability exchangeability(const std::vector<PoseStatistics>& robots) {
 }
 
 PoseReport analyze_poses(const std::vector<PoseMeasurement>& ms, const PoseOptions& opt) {
-  // Group by pose, then by direction, keeping the order of first appearance.
+  // Group by pose, then by direction (directions in the order of first appearance).
   std::vector<std::string> pose_order;
   std::map<std::string, std::vector<std::string>> dir_order;
   std::map<std::pair<std::string, std::string>, std::vector<PoseMeasurement>> groups;
@@ -237,6 +252,9 @@ PoseReport analyze_poses(const std::vector<PoseMeasurement>& ms, const PoseOptio
   if (pose_order.empty()) {
     throw Iso9283Error(Iso9283ErrorKind::kInsufficientData, "no pose measurements");
   }
+  // Report the poses in name order (P1, P2, ..., P10: a trailing number compares as a number),
+  // not in the order the program visits them (P1, P5, P4, P3, P2 in the standard pose test).
+  std::stable_sort(pose_order.begin(), pose_order.end(), natural_less);
   PoseReport report;
   for (const auto& pose : pose_order) {
     std::vector<PoseStatistics> per_dir;

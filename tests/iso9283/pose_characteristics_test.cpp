@@ -123,6 +123,25 @@ TEST(PoseStatistics, RejectsBadInput) {
   EXPECT_THROW((void)analyze_poses(ms), Iso9283Error);
 }
 
+// The standard pose test visits P1, P5, P4, P3, P2; the report lists the poses by name, with a
+// trailing number compared as a number, and each pose's directions in the order they were seen.
+TEST(PoseReportOrder, PosesByNameDirectionsAsSeen) {
+  const Eigen::Vector3d c(0, 0, 0);
+  std::vector<PoseMeasurement> ms;
+  for (int cycle = 1; cycle <= 2; ++cycle) {
+    for (const char* pose : {"P1", "P5", "P10", "P4", "P3", "P2"}) {
+      ms.push_back(at(pose, cycle, c, {0.1 * cycle, 0, 0}, "+x"));
+      ms.push_back(at(pose, cycle, c, {0.1 * cycle, 0, 0}, "-x"));
+    }
+  }
+  const PoseReport r = analyze_poses(ms);
+  std::vector<std::string> order;
+  for (const auto& p : r.poses) order.push_back(p.pose + " " + p.direction);
+  EXPECT_EQ(order, (std::vector<std::string>{"P1 +x", "P1 -x", "P2 +x", "P2 -x", "P3 +x", "P3 -x",
+                                             "P4 +x", "P4 -x", "P5 +x", "P5 -x", "P10 +x",
+                                             "P10 -x"}));
+}
+
 TEST(MultiDirectional, LargestDistanceBetweenDirectionBarycentres) {
   // Barycentres (0,0,0), (3,4,0), (0,0,1): pairwise 5, 1, sqrt(26) -> vAP = sqrt(26) = 5.0990195.
   std::vector<PoseMeasurement> ms;

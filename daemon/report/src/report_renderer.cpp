@@ -524,15 +524,24 @@ std::string ReportRenderer::html() const {
     std::string body;
     // Pose clusters.
     std::map<std::string, std::vector<const AttainedPose*>> groups;
-    std::vector<std::string> order;
+    std::vector<std::string> seen;  // in the order the run visited them
     for (const auto& a : d_.attained) {
       const std::string key = a.pose + (a.direction.empty() ? "" : " dir " + a.direction);
-      if (!groups.count(key)) order.push_back(key);
+      if (!groups.count(key)) seen.push_back(key);
       groups[key].push_back(&a);
     }
+    // Plots in the order of the characteristics table (P1, P2, ...), then any pose without one.
+    std::vector<std::string> order;
     std::map<std::string, double> rp;
     for (const auto& r : rows_) {
-      if (r.name == "RP_l") rp[r.group] = r.value;
+      if (r.name != "RP_l") continue;
+      rp[r.group] = r.value;
+      if (groups.count(r.group) && std::find(order.begin(), order.end(), r.group) == order.end()) {
+        order.push_back(r.group);
+      }
+    }
+    for (const auto& key : seen) {
+      if (std::find(order.begin(), order.end(), key) == order.end()) order.push_back(key);
     }
     if (!groups.empty()) {
       body += "<section id=\"pose-clusters\"><h3>Pose clusters</h3>";
