@@ -12,3 +12,7 @@ add_executable(bench_rsi_latency rsi_latency_bench.cpp)
 target_link_libraries(bench_rsi_latency PRIVATE cellbench::options cellbench::kuka cellbench::sim_krc
                                                 benchmark::benchmark)
 target_include_directories(bench_rsi_latency PRIVATE ${PROJECT_SOURCE_DIR}/bench/support)
+
+add_executable(bench_sim_kinematics sim_kinematics_bench.cpp)
+target_link_libraries(bench_sim_kinematics PRIVATE cellbench::options cellbench::sim_krc
+                                                   benchmark::benchmark)
